@@ -72,8 +72,9 @@ mpsflow_case_test(NAME tank_at_rest_2d LABELS verification
 # The paper's excited tank at its resolution (d0 = 0.01 m, dt = 1e-3 s) to t = 0.245 s, RMS error of p at A
 # over (rho g h_A). Standard gradient + HS + HL: below 10 % on the regular start (measured 4.2 %), below 15 % on
 # the irregular one (measured 11.3 %: the +-0.05 d0 displacements are never corrected by HS, which sees only
-# velocities). CMPS-HS-HL as implemented destabilises from t ~ 0.09 s (doc/validation.md): asserted below 10 %
-# up to t = 0.08 s (measured 8.0 %), and that it runs to 0.245 s without a blow-up.
+# velocities). CMPS-HS-HL (the consistent, antisymmetric gradient) destabilises from t ~ 0.08 s
+# (doc/validation.md): asserted below 3 % up to t = 0.08 s (measured 1.2 %), and that it runs to 0.245 s
+# without a blow-up with the collision model on (without it the run measured here ends at t = 0.248 s).
 mpsflow_case_test(NAME excited_tank_3d_mps_hs_hl_regular LABELS verification
   ARGS ${tank3} --scheme ${schemes}/mps-hs-hl.xml "--set" "Time/End Time=0.245" "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py out/excited_tank_3d_mps_hs_hl_regular --until 0.245 --max-rms 0.10")
@@ -83,7 +84,8 @@ mpsflow_case_test(NAME excited_tank_3d_mps_hs_hl_irregular LABELS verification
   CHECK "scripts/check_hydrostatic.py out/excited_tank_3d_mps_hs_hl_irregular --until 0.245 --max-rms 0.15")
 mpsflow_case_test(NAME excited_tank_3d_cmps_hs_hl_regular LABELS verification
   ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml "--set" "Time/End Time=0.245" "--set" "Output/Snapshot Interval=0"
-  CHECK "scripts/check_hydrostatic.py out/excited_tank_3d_cmps_hs_hl_regular --until 0.08 --max-rms 0.10 --reach 0.245")
+       --set Scheme/Collision/Enabled=true
+  CHECK "scripts/check_hydrostatic.py out/excited_tank_3d_cmps_hs_hl_regular --until 0.08 --max-rms 0.03 --reach 0.245")
 mpsflow_case_test(NAME excited_tank_2d_mps_hs_hl_regular LABELS verification
   ARGS ${tank2} --scheme ${schemes}/mps-hs-hl.xml "--set" "Time/End Time=0.245" "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py out/excited_tank_2d_mps_hs_hl_regular --until 0.245 --max-rms 0.10")

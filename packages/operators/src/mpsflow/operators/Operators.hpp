@@ -276,7 +276,8 @@ class Operators {
 
   /// grad_i = <grad p>_i for particles whose kind is in targets, over neighbours in mask:
   ///   standard:        (d/n0) sum (p_j - pmin_i) r_ij / r^2 w
-  ///   CMPS:            (d/n0) sum ((p_i + p_j) - 2 pmin) r_ij / r^2 w, pmin the lowest p in the set
+  ///   CMPS:            (d/n0) sum ((p_i + p_j) - 2 pmin) r_ij / r^2 w, pmin the lowest fluid p (<= 0)
+  ///                    (written as (p_j - p_i) + s 2 (p_i - pmin), s = "CMPS Offset Scale", 1 by default)
   ///   CMPS-local-min:  (d/n0) sum ((p_i + p_j) - (pmin_i + pmin_j)) r_ij / r^2 w
   /// Both CMPS forms are antisymmetric in i, j (linear momentum is conserved). The local-minimum form
   /// differentiates p - pmin, which is constant for a linear p on a lattice: see doc/theory.md.
@@ -285,12 +286,15 @@ class Operators {
     View<double*> pmin("mpsflow::Operators::pmin", ps.size());
     pressure_minimum(ps, p, nl, mask, pmin);
     const auto kind = ps.kind;
-    double floor = 0.0;  // CMPS reference: the lowest pressure of the set, never above the surface value 0
+    // CMPS reference: the lowest pressure of the target (fluid) particles, never above the surface value 0.
+    // Not of the solids: a wall above the free surface extrapolates a negative pressure, and a reference
+    // taken there would add 2 |p_wall| of repulsion to every pair of the whole set (doc/theory.md).
+    double floor = 0.0;
     if (scheme_.gradient == GradientModel::CMPS)
       Kokkos::parallel_reduce(
           "mpsflow::Operators::pressure_floor", RangePolicy(0, ps.size()),
           KOKKOS_LAMBDA(const int i, double& m) {
-            if (in_mask(mask, kind(i)) && p(i) < m) m = p(i);
+            if (in_mask(targets, kind(i)) && p(i) < m) m = p(i);
           },
           Kokkos::Min<double>(floor));
     const auto x = ps.x;
@@ -299,6 +303,7 @@ class Operators {
     const double re = scheme_.re_gradient;
     const double scale = double(D) / c_.n0_gradient;
     const int model = int(scheme_.gradient);
+    const double offset_scale = scheme_.cmps_offset_scale;
     const int cmps = int(GradientModel::CMPS), local = int(GradientModel::CMPSLocalMin);
     Kokkos::parallel_for("mpsflow::Operators::gradient", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       if (!in_mask(targets, kind(i))) return;
@@ -312,7 +317,7 @@ class Operators {
         if (w == 0.0) continue;
         double dp;
         if (model == cmps)
-          dp = (p(i) + p(j)) - 2.0 * floor;
+          dp = (p(j) - p(i)) + offset_scale * 2.0 * (p(i) - floor);  // s = 1: (p_i + p_j) - 2 pmin
         else if (model == local)
           dp = (p(i) + p(j)) - (pmin(i) + pmin(j));
         else

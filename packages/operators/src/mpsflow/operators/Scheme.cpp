@@ -36,6 +36,11 @@ RCP<const ParameterList> Scheme::getValidParameters() {
                      "theory.md's literal form (d/n0) sum ((p_i + p_j) - (pmin_i + pmin_j)) r/r^2 w with local minima: "
                      "vanishes for linear fields on a lattice; kept to show it"),
                  Teuchos::tuple(GradientModel::Standard, GradientModel::CMPS, GradientModel::CMPSLocalMin), "Gradient"));
+  valid->set("CMPS Offset Scale", 1.0,
+             "Gradient = CMPS only, a diagnostic: the gradient is (d/n0) sum [(p_j - p_i) + s 2 (p_i - pmin)] r/r^2 w; "
+             "s = 1 is CMPS (antisymmetric); any other s breaks antisymmetry and exists to measure what the "
+             "pressure-proportional term does to stability (doc/validation.md)",
+             range(0.0, 2.0));
   valid->set("Laplacian", "HL", "Laplacian model of the PPE (and of viscosity)",
              choices<LaplacianModel, 2>(Teuchos::tuple<std::string>("standard", "HL"),
                                      Teuchos::tuple<std::string>("2d/(lambda0 n0) sum phi_ij w_ij",
@@ -82,6 +87,7 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.gradient = Teuchos::getIntegralValue<GradientModel>(list, "Gradient");
   s.laplacian = Teuchos::getIntegralValue<LaplacianModel>(list, "Laplacian");
   s.source = Teuchos::getIntegralValue<SourceModel>(list, "Source");
+  s.cmps_offset_scale = list.get<double>("CMPS Offset Scale");
   s.beta = list.get<double>("Free Surface Beta");
   s.density_relaxation = list.get<double>("Density Relaxation");
   s.walls_in_ppe = list.get<std::string>("Wall Pressure") == "PPE";

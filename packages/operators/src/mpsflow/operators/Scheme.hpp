@@ -16,6 +16,7 @@ struct Scheme {
   GradientModel gradient = GradientModel::CMPS;
   LaplacianModel laplacian = LaplacianModel::HL;
   SourceModel source = SourceModel::HS;
+  double cmps_offset_scale = 1.0;  ///< s of the CMPS term s 2 (p_i - pmin): 1 = CMPS (a diagnostic otherwise)
   double beta = 0.97;            ///< free surface: n* < beta n0
   bool walls_in_ppe = false;        ///< wall particles are PPE unknowns (theory.md) or take extrapolated pressure
   double density_relaxation = 0.0;  ///< gamma of the added density-error term gamma (rho/dt^2)(n*-n0)/n0
