@@ -7,6 +7,8 @@ Cases and their error:
   dambreak     SPHERIC Test 2 (coarse overlay by default) to t = 1.0 s; RMS of the 5 ms mean of P1 against MARIN,
                divided by the measured P1 peak, plus the mean over H1..H3 of RMS height error / 0.1 m
                (the two added: a single figure of merit; both parts are in the CSV)
+  error_vs_finest  the same figure against the finest run of the same case and scheme (smallest d0, then the
+               tightest tolerance) in place of the analytical pressure or the MARIN data
 
   scripts/benchmark.py OUT [--cases hydrostatic,dambreak] [--schemes mps-hs-hl,cmps-hs-hl]
       [--d0-hydrostatic 0.02,0.01] [--d0-dambreak 0.05,0.04] [--presets cg-jacobi,cg-chebyshev] [--tolerances 1e-4,1e-6,1e-8] [--mpsflow build/apps/mpsflow]
@@ -60,6 +62,39 @@ def error_of(case, outdir):
     return p1 + h, p1, h
 
 
+def error_between(case, outdir, refdir):
+    """The same figure of merit as error_of, with the reference run's probe series in place of the exact
+    pressure (hydrostatic) or the MARIN data (dam break)."""
+    import numpy as np
+    import compare_spheric as cs
+    if case == "hydrostatic":
+        prm = parameters(os.path.join(refdir, "parameters.xml"))
+        _, scale = analytical(prm)
+        t, p = (np.array(v) for v in read_probe(os.path.join(outdir, "probes.csv")))
+        tr, pr = (np.array(v) for v in read_probe(os.path.join(refdir, "probes.csv")))
+        return cs.rms_against(t, p, tr, pr, min(0.245, tr[-1])) / scale
+    sim, ref = cs.run_series(outdir), cs.run_series(refdir)
+    until = min(1.0, float(sim["time"][-1]), float(ref["time"][-1]))
+    p1 = cs.rms_against(sim["time"], sim["P1_smooth"], ref["time"], ref["P1_smooth"], until) / 11239.0
+    h = sum(cs.rms_against(sim["time"], sim[g], ref["time"], ref[g], until) for g in ("H1", "H2", "H3")) / 3 / 0.1
+    return p1 + h
+
+
+def add_error_against_finest(out, rows):
+    """error_vs_finest: each run against the finest run of its case and scheme (smallest d0, then tightest
+    tolerance, a completed run), which gets 0; the reference's name is in finest_run."""
+    for key in sorted(set((r["case"], r["scheme"]) for r in rows)):
+        group = [r for r in rows if (r["case"], r["scheme"]) == key]
+        done = [r for r in group if r["status"] == "completed"]
+        if not done:
+            continue
+        ref = min(done, key=lambda r: (r["d0"], r["tolerance"]))
+        for r in group:
+            r["finest_run"] = ref["name"]
+            r["error_vs_finest"] = (error_between(r["case"], os.path.join(out, "runs", r["name"]),
+                                                  os.path.join(out, "runs", ref["name"])) if r["steps"] > 0 else "")
+
+
 def write_csv(out, rows):
     with open(os.path.join(out, "benchmark.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
@@ -101,15 +136,21 @@ def main():
             outdir = os.path.join(args.out, "runs", name)
             rc, s = run_case(args, case, scheme, d0, preset, tol, outdir)
             err, part_p, part_h = error_of(case, outdir) if s["steps"] > 0 else (float("nan"), "", "")
-            row = dict(case=case, scheme=scheme, d0=d0, preset=preset, tolerance=tol, status=s["status"].split(":")[0],
+            row = dict(name=name, case=case, scheme=scheme, d0=d0, preset=preset, tolerance=tol, status=s["status"].split(":")[0],
                        wall_seconds=s["wall_seconds"], particles=s["particles"]["total"], steps=s["steps"],
                        particle_steps_per_second=s["particle_steps_per_second"],
                        mean_ppe_iterations=s["ppe_iterations"]["mean"], solve_seconds=s["seconds"]["solve"],
-                       error=err, error_p1=part_p, error_heights=part_h, threads=s["threads"])
+                       error=err, error_p1=part_p, error_heights=part_h, threads=s["threads"],
+                       error_vs_finest="", finest_run="")
             rows.append(row)
             write_csv(args.out, rows)  # after every run: an interrupted matrix keeps what it measured
             print("%-55s %-9s %8.2f s  error %.4f  (%.1f PPE it)" % (name, row["status"], row["wall_seconds"], err,
                                                                     row["mean_ppe_iterations"]))
+    add_error_against_finest(args.out, rows)
+    write_csv(args.out, rows)
+    for r in rows:
+        print("%-55s error against %s: %s" % (r["name"], r["finest_run"] or "(no completed run)",
+                                              "%.4f" % r["error_vs_finest"] if r["error_vs_finest"] != "" else "-"))
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
