@@ -92,7 +92,8 @@ def add_error_against_finest(out, rows):
         for r in group:
             r["finest_run"] = ref["name"]
             r["error_vs_finest"] = (error_between(r["case"], os.path.join(out, "runs", r["name"]),
-                                                  os.path.join(out, "runs", ref["name"])) if r["steps"] > 0 else "")
+                                                  os.path.join(out, "runs", ref["name"]))
+                                    if r["status"] == "completed" else "")
 
 
 def write_csv(out, rows):
@@ -135,7 +136,8 @@ def main():
             name = "%s-%s-%g-%s-%g" % (case, scheme, d0, preset, tol)
             outdir = os.path.join(args.out, "runs", name)
             rc, s = run_case(args, case, scheme, d0, preset, tol, outdir)
-            err, part_p, part_h = error_of(case, outdir) if s["steps"] > 0 else (float("nan"), "", "")
+            completed = s["status"].startswith("completed")
+            err, part_p, part_h = error_of(case, outdir) if completed else (float("nan"), "", "")
             row = dict(name=name, case=case, scheme=scheme, d0=d0, preset=preset, tolerance=tol, status=s["status"].split(":")[0],
                        wall_seconds=s["wall_seconds"], particles=s["particles"]["total"], steps=s["steps"],
                        particle_steps_per_second=s["particle_steps_per_second"],

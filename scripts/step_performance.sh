@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Performance of the step on SPHERIC Test 2 at d0 = 0.02 m (176,646 particles): N steps from t = 0 for each
 # variant, then the median per component over the steps (from steps.csv). Variants: 2 threads and 1 thread,
-# with and without skipping idle solids, reordering every step and every 10 steps.
+# with and without skipping idle solids, reordering every step and every 10 steps, and 2 and 1 threads at the
+# PPE tolerance 1e-10 (the reference solve of issue 5's P1 criterion; the case's own tolerance is 1e-6).
 #   bash scripts/step_performance.sh [STEPS] [SCHEME]
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
@@ -19,7 +20,10 @@ run t2 2
 run t1 1
 run t2-all-solids 2 --set "Neighbor Search/Skip Idle Solids=false"
 run t2-reorder10 2 --set "Neighbor Search/Reorder Interval=10"
-/usr/bin/python3 - "$ROOT" t2 t1 t2-all-solids t2-reorder10 <<'PY'
+tol="Linear Solver/Solver Parameters/Convergence Tolerance=1e-10"
+run t2-tol1e-10 2 --set "$tol"
+run t1-tol1e-10 1 --set "$tol"
+/usr/bin/python3 - "$ROOT" t2 t1 t2-all-solids t2-reorder10 t2-tol1e-10 t1-tol1e-10 <<'PY'
 import csv, json, statistics, sys
 root, names = sys.argv[1], sys.argv[2:]
 cols = ["t_neighbor", "t_operators", "t_assembly", "t_preconditioner", "t_solve", "t_output", "t_step"]
