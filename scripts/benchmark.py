@@ -54,12 +54,18 @@ def error_of(case, outdir):
         t, p = read_probe(os.path.join(outdir, "probes.csv"))
         return rms_error(t, p, exact, scale, 0.245), "", ""
     import compare_spheric as cs
-    exp = cs.experiment(cs.DATA)
     sim = cs.run_series(outdir)
-    until = min(1.0, float(sim["time"][-1]))
-    p1 = cs.rms_against(sim["time"], sim["P1_smooth"], exp["time"], exp["P1"], until) / 11239.0
-    h = sum(cs.rms_against(sim["time"], sim[g], exp["time"], exp[g], until) for g in ("H1", "H2", "H3")) / 3 / 0.1
+    p1, h = dambreak_error(sim, cs.experiment(cs.DATA), "P1", min(1.0, float(sim["time"][-1])))
     return p1 + h, p1, h
+
+
+def dambreak_error(sim, ref, ref_p1, until):
+    """(RMS of the 5 ms mean of P1 against ref[ref_p1] / the measured P1 peak 11,239 Pa, mean RMS of H1..H3
+    against ref / 0.1 m) over t <= until."""
+    import compare_spheric as cs
+    p1 = cs.rms_against(sim["time"], sim["P1_smooth"], ref["time"], ref[ref_p1], until) / 11239.0
+    h = sum(cs.rms_against(sim["time"], sim[g], ref["time"], ref[g], until) for g in ("H1", "H2", "H3")) / 3 / 0.1
+    return p1, h
 
 
 def error_between(case, outdir, refdir):
@@ -74,9 +80,7 @@ def error_between(case, outdir, refdir):
         tr, pr = (np.array(v) for v in read_probe(os.path.join(refdir, "probes.csv")))
         return cs.rms_against(t, p, tr, pr, min(0.245, tr[-1])) / scale
     sim, ref = cs.run_series(outdir), cs.run_series(refdir)
-    until = min(1.0, float(sim["time"][-1]), float(ref["time"][-1]))
-    p1 = cs.rms_against(sim["time"], sim["P1_smooth"], ref["time"], ref["P1_smooth"], until) / 11239.0
-    h = sum(cs.rms_against(sim["time"], sim[g], ref["time"], ref[g], until) for g in ("H1", "H2", "H3")) / 3 / 0.1
+    p1, h = dambreak_error(sim, ref, "P1_smooth", min(1.0, float(sim["time"][-1]), float(ref["time"][-1])))
     return p1 + h
 
 

@@ -2,7 +2,8 @@
 # What destabilises CMPS: the tank at rest (constant g) with HS + HL, to t = 0.2 s, for the standard gradient
 # and for CMPS with its pressure-proportional term s 2 (p_i - pmin) scaled by s ("Scheme/CMPS Offset Scale";
 # s = 1 is CMPS, s = 0 the bare difference form). Prints, per variant, the RMS fluid speed / sqrt(g h) at the
-# end (check_rest.py) and how the run ended. A still tank stays near 0.
+# end (check_rest.py) and how the run ended. A still tank stays near 0. Then CMPS with the time step, the
+# density relaxation, the wall mode, the source or the Laplacian changed.
 #   bash scripts/cmps_stability.sh [2d|3d] [END_TIME]
 set -uo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
@@ -23,3 +24,11 @@ run standard --set Scheme/Gradient=standard
 for s in 1 0.5 0.25 0.1 0; do
   run "cmps-s$s" --set Scheme/Gradient=CMPS --set "Scheme/CMPS Offset Scale=$s"
 done
+# CMPS (s = 1) with one other thing changed: is it the time step, the PPE or the walls?
+for dt in 0.00025 0.0005 0.002; do
+  run "cmps-dt$dt" --set Scheme/Gradient=CMPS --set "Time/Time Step=$dt"
+done
+run cmps-relax0.2 --set Scheme/Gradient=CMPS --set "Scheme/Density Relaxation=0.2"
+run cmps-walls-ppe --set Scheme/Gradient=CMPS --set "Scheme/Wall Pressure=PPE"
+run cmps-source-std --set Scheme/Gradient=CMPS --set Scheme/Source=standard
+run cmps-laplacian-std --set Scheme/Gradient=CMPS --set Scheme/Laplacian=standard

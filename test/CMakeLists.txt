@@ -99,11 +99,12 @@ mpsflow_case_test(NAME spheric_test2_coarse LABELS verification
        --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true
   CHECK "scripts/compare_spheric.py out/spheric_test2_coarse out/spheric_test2_coarse --until 1.0 --check-coarse")
 
-# The benchmark harness, on a matrix small enough for ctest: it must produce its CSV (no wall time asserted).
+# The benchmark harness, on a matrix small enough for ctest: it must score the runs against the finest one (the
+# reference against itself: 0) and produce its CSV (no wall time asserted).
 add_test(NAME benchmark_harness_smoke
   COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/benchmark.py out/benchmark_smoke --cases hydrostatic
           --schemes mps-hs-hl --d0 0.02 --presets cg-jacobi,cg-chebyshev --tolerances 1e-6
           --mpsflow $<TARGET_FILE:mpsflow>
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(benchmark_harness_smoke PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
-  PASS_REGULAR_EXPRESSION "wrote .*benchmark.csv")
+  PASS_REGULAR_EXPRESSION "error against hydrostatic-mps-hs-hl-0.02-cg-jacobi-1e-06: 0.0000.*wrote .*benchmark.csv")
