@@ -31,6 +31,29 @@ else
   say "Debian packages present"
 fi
 
+# The machine's 'deb' entries turned into 'deb-src' lines (enabled entries only).
+machine_deb_src_lines() {
+  local f
+  for f in /etc/apt/sources.list /etc/apt/sources.list.d/*.list; do
+    [ -f "$f" ] || continue
+    sed -n 's/^[[:space:]]*deb[[:space:]]\+\(\[[^]]*\][[:space:]]\+\)\?/deb-src /p' "$f"
+  done
+  for f in /etc/apt/sources.list.d/*.sources; do
+    [ -f "$f" ] || continue
+    awk 'function flush() { if (types ~ /(^| )deb( |$)/ && enabled != "no")
+                              for (i = 1; i <= nu; i++) for (j = 1; j <= ns; j++) print "deb-src", u[i], s[j], comps;
+                            types = ""; nu = 0; ns = 0; comps = ""; enabled = "" }
+         /^[[:space:]]*$/ { flush(); next }
+         /^#/ { next }
+         /^Types:/ { types = $0; sub(/^Types:[[:space:]]*/, "", types) }
+         /^Enabled:/ { enabled = $2 }
+         /^URIs:/ { for (k = 2; k <= NF; k++) u[++nu] = $k }
+         /^Suites:/ { for (k = 2; k <= NF; k++) s[++ns] = $k }
+         /^Components:/ { comps = $0; sub(/^Components:[[:space:]]*/, "", comps) }
+         END { flush() }' "$f"
+  done
+}
+
 # ---------------------------------------------------------------- Trilinos recipe
 TRILINOS_VERSION="13.2.0"
 CMAKE_OPTS=(
@@ -61,9 +84,10 @@ else
     say "fetching Debian source package trilinos into $DEPS/src"
     # A private sources list and state dir, so the machine's apt configuration stays as it is.
     APTDIR="$DEPS/apt"; mkdir -p "$APTDIR/lists/partial"
-    cat > "$APTDIR/sources.list" <<SRC
-deb-src http://deb.debian.org/debian bookworm main
-SRC
+    # The source entries mirror the machine's own binary entries (one-line and deb822 formats),
+    # so the archive is whatever this machine is configured to use.
+    machine_deb_src_lines > "$APTDIR/sources.list"
+    [ -s "$APTDIR/sources.list" ] || { say "FAILED: no 'deb' entry in /etc/apt/sources.list{,.d/*.sources}"; exit 1; }
     apt-get -o Dir::Etc::sourcelist="$APTDIR/sources.list" -o Dir::Etc::sourceparts=- \
             -o Dir::State::Lists="$APTDIR/lists" update > "$DEPS/apt-src.log" 2>&1 \
       || fail_with_log "apt-get update (deb-src)" "$DEPS/apt-src.log"
