@@ -5,8 +5,14 @@ Reads the last snapshot of RUN (particles.xdmf's newest .h5) and RUN/parameters.
 deeper than --skin d0 below the surface at rest it reports the RMS and max of (p - rho g (h - z)) / (rho g h)
 and the RMS and largest fluid speed divided by sqrt(g h); exits 1 when a tolerance given is exceeded.
 
-  scripts/check_rest.py out/rest --max-rms 0.03 --max-rms-speed 0.02
+  scripts/check_rest.py out/rest --max-rms 0.03 --max-rms-speed 0.02 --until 10 --no-loss
+
+With --until T the run must have completed to t = T (summary.json); with --no-loss the last snapshot must hold
+every fluid particle of the start (none escaped, none removed). steps.csv's rms_speed column, when present,
+gives the largest RMS speed over the run as well.
 """
+import json
+import os
 import argparse
 import glob
 import math
@@ -26,6 +32,8 @@ def main():
     ap.add_argument("--max-rms", type=float, default=None)
     ap.add_argument("--max-speed", type=float, default=None)
     ap.add_argument("--max-rms-speed", type=float, default=None)
+    ap.add_argument("--until", type=float, default=None, help="the run must have completed to this time [s]")
+    ap.add_argument("--no-loss", action="store_true", help="no fluid particle may be lost")
     args = ap.parse_args()
     prm = parameters(args.run + "/parameters.xml")
     dim = int(prm["Dimension"])
@@ -52,6 +60,29 @@ def main():
     print("%s at t = %.4g s: %d fluid particles below the skin; pressure error / (rho g h): RMS %.4f, max %.4f; "
           "speed / sqrt(g h): RMS %.2e, max %.2e" % (last, t, int(deep.sum()), rms, worst, rms_speed, speed))
     ok = True
+    with open(os.path.join(args.run, "summary.json")) as f:
+        summary = json.load(f)
+    fluid0 = int(summary["particles"]["fluid"])
+    print("status: %s; %d steps to t = %.6g s; fluid particles %d at the start, %d at the end (%d escaped)"
+          % (summary["status"], summary["steps"], summary["end_time"], fluid0, int(fluid.sum()),
+             summary.get("escaped_particles", 0)))
+    steps_csv = os.path.join(args.run, "steps.csv")
+    if os.path.exists(steps_csv):
+        import csv
+        rows = list(csv.DictReader(open(steps_csv)))
+        if rows and "rms_speed" in rows[0]:
+            peak = max(rows, key=lambda r: float(r["rms_speed"]))
+            print("largest RMS fluid speed over the run: %.2e sqrt(g h) at t = %s s"
+                  % (float(peak["rms_speed"]) / math.sqrt(g * h), peak["time"]))
+    if args.until is not None and not (summary["status"] == "completed" and summary["end_time"] >= args.until - 1e-9):
+        print("FAIL: the run did not complete to t = %g s" % args.until)
+        ok = False
+    if args.no_loss and int(fluid.sum()) != fluid0:
+        print("FAIL: %d fluid particles lost" % (fluid0 - int(fluid.sum())))
+        ok = False
+    if int(deep.sum()) == 0:
+        print("FAIL: no fluid below the skin")
+        ok = False
     if args.max_rms is not None and not rms <= args.max_rms:
         print("FAIL: RMS pressure error %.4f > %.4f" % (rms, args.max_rms))
         ok = False
@@ -61,7 +92,8 @@ def main():
     if args.max_rms_speed is not None and not rms_speed <= args.max_rms_speed:
         print("FAIL: RMS speed %.2e > %.2e" % (rms_speed, args.max_rms_speed))
         ok = False
-    if ok and (args.max_rms is not None or args.max_speed is not None or args.max_rms_speed is not None):
+    if ok and (args.max_rms is not None or args.max_speed is not None or args.max_rms_speed is not None
+               or args.until is not None or args.no_loss):
         print("PASS")
     return 0 if ok else 1
 

@@ -1,14 +1,18 @@
 /// Operators against analytical fields on lattices (2D and 3D), errors printed:
 /// - number density of a particle with full support equals n0;
 /// - each Laplacian on constant, linear and quadratic fields;
-/// - each gradient on a linear field;
+/// - each gradient on a linear field; GC exact for linear fields on disordered positions, with its fallback;
 /// - Dn/Dt of a uniform expansion against -n0 div u;
+/// - DS: the separation it restores, momentum conservation, pairs beyond its distance untouched;
+/// - the HS source the step calls (hs_source) against expanding, quadratic and solenoidal velocity fields;
 /// - CMPS momentum conservation on an irregular set with random pressures (negative ones too), both references:
 ///   sum_i grad p_i = 0 to round-off;
 /// - the CMPS reference on a cut support: a surface particle (p = 0) of a hydrostatic field is not pushed by a
 ///   negative pressure elsewhere with the surface reference, and is with the minimum reference.
 /// Catches: sign errors, wrong normalisation (n0, lambda0, the (5-d) of HL), a non-antisymmetric gradient.
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include "TestSupport.hpp"
 #include "mpsflow/operators/Operators.hpp"
@@ -159,6 +163,294 @@ void laplacians_and_gradients() {
   }
 }
 
+/// The HS source the step calls (Operators::hs_source, fluid pairs) against analytical velocity fields on a
+/// lattice, at a particle with full support away from the centre (x_i != 0):
+/// - u = e x (uniform expansion): b_i = -(rho/dt) div u times the lattice factor of the kernel derivative
+///   (in 3D HL's 2.146/2; in 2D the same sum over the square lattice);
+/// - u_k = c_k x_k^2 (div u = 2 sum c_k x_k, varying in space): the same factor at every particle, since the
+///   quadratic part of u_ij is even in r_ij and drops;
+/// - u = a solenoidal shear (u_0 = x_1, u_1 = x_0 in 2D, plus u_2 = x_0 in 3D): b_i = 0.
+/// Catches a sign error (compression must raise the pressure: b > 0 for div u < 0), a wrong n0 or dt scaling,
+/// and a source that responds to rotation or shear.
+template <int D>
+void hs_source_analytical() {
+  const double d0 = 0.1, rho = 1000.0, dt = 1e-3;
+  const std::string dim = std::to_string(D) + "D";
+  Lattice<D> L = make_lattice<D>(5, d0);
+  NeighborSearch<D> search;
+  const NeighborList nl = search.build(L.ps, 2.1 * d0);
+  const int n = L.ps.size();
+  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.ps.x);
+  Operators<D> ops(scheme_for<D>(LaplacianModel::HL, GradientModel::CMPS, d0), d0);
+  // Particles with full support: at least 3 d0 from the lattice's edge (re = 2.1 d0).
+  std::vector<int> inner;
+  for (int i = 0; i < n; ++i) {
+    bool in = true;
+    for (int k = 0; k < D; ++k) in = in && std::abs(hx(i, k)) < 2.5 * d0;
+    if (in) inner.push_back(i);
+  }
+  auto source_of = [&](auto field) {
+    View<double* [D]> u("u", n);
+    auto hu = Kokkos::create_mirror_view(u);
+    for (int i = 0; i < n; ++i) {
+      double xi[3] = {0, 0, 0}, ui[3] = {0, 0, 0};
+      for (int k = 0; k < D; ++k) xi[k] = hx(i, k);
+      field(xi, ui);
+      for (int k = 0; k < D; ++k) hu(i, k) = ui[k];
+    }
+    Kokkos::deep_copy(u, hu);
+    View<double*> b("b", n);
+    ops.hs_source(L.ps, u, nl, rho, dt, false, b);
+    return Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b);
+  };
+  const double e = 0.3;
+  auto b_exp = source_of([&](const double* x, double* u) {
+    for (int k = 0; k < D; ++k) u[k] = e * x[k];
+  });
+  const double factor = b_exp(L.centre) / (-(rho / dt) * D * e);
+  std::cout << "  " << dim << " hs_source, uniform expansion: b / (-(rho/dt) div u) = " << factor << "\n";
+  test::check(factor > 0.9 && factor < 1.5, dim + " hs_source has the sign and size of -(rho/dt) div u");
+  // the same lattice sum as Dn/Dt's (number_density_rate): 1.073 in 3D (HL's 2.146/2), 1.417 in 2D
+  {
+    View<double* [D]> u("u", n);
+    auto hu = Kokkos::create_mirror_view(u);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < D; ++k) hu(i, k) = e * hx(i, k);
+    Kokkos::deep_copy(u, hu);
+    View<double*> dndt("dndt", n);
+    ops.number_density_rate(L.ps, u, nl, dndt);
+    test::check_near(factor, at<D>(dndt, L.centre) / (-ops.constants().n0_source * D * e), 1e-12,
+                     dim + " hs_source's lattice factor equals Dn/Dt's");
+  }
+  if (D == 3) test::check_near(factor, 2.146239559913286 / 2.0, 1e-9, "3D hs_source lattice factor equals HL's");
+  double worst_uniform = 0.0;
+  for (int i : inner) worst_uniform = std::max(worst_uniform, std::abs(b_exp(i) / b_exp(L.centre) - 1.0));
+  test::check(worst_uniform < 1e-10, dim + " hs_source of a uniform expansion is the same at every inner particle");
+
+  const double c[3] = {0.8, -1.7, 0.5};
+  auto b_quad = source_of([&](const double* x, double* u) {
+    for (int k = 0; k < D; ++k) u[k] = c[k] * x[k] * x[k];
+  });
+  double worst = 0.0, largest = 0.0;
+  for (int i : inner) {
+    double div = 0.0;
+    for (int k = 0; k < D; ++k) div += 2.0 * c[k] * hx(i, k);
+    const double expected = -(rho / dt) * div * factor;
+    worst = std::max(worst, std::abs(b_quad(i) - expected));
+    largest = std::max(largest, std::abs(expected));
+  }
+  std::cout << "  " << dim << " hs_source, u_k = c_k x_k^2: max |b - factor (-(rho/dt) div u)| = " << worst
+            << " of max |b| " << largest << " over " << inner.size() << " particles\n";
+  test::check(largest > 1e3 && worst < 1e-9 * largest,
+              dim + " hs_source follows a spatially varying divergence with the lattice factor");
+
+  auto b_shear = source_of([&](const double* x, double* u) {
+    u[0] = x[1];
+    u[1] = x[0];
+    if (D == 3) u[2] = x[0];
+  });
+  double shear = 0.0;
+  for (int i : inner) shear = std::max(shear, std::abs(b_shear(i)));
+  std::cout << "  " << dim << " hs_source of a solenoidal shear: max |b| = " << shear << "\n";
+  test::check(shear < 1e-9 * std::abs(b_exp(L.centre)), dim + " hs_source vanishes for a divergence-free field");
+}
+
+/// GC (Gradient Correction): on the irregular start's positions (half the particles moved by +-0.05 d0 in the
+/// horizontal axes, as Scene/Perturbation does) and on a strongly disordered set (+-0.2 d0 in every axis), the
+/// corrected difference gradient of a linear field is exact to 1e-10 at every particle with enough neighbours,
+/// the free-surface layer (half support) included; the uncorrected one is not (so the check can fail). A particle
+/// whose neighbours lie on one line has a singular moment matrix: it falls back to the uncorrected sum.
+template <int D>
+void gradient_correction() {
+  const double d0 = 0.1;
+  const std::string dim = std::to_string(D) + "D";
+  const double lin[3] = {0.7, -1.3, 0.4};
+  struct Start {
+    std::string name;
+    bool irregular_start;
+    double jitter;
+  };
+  for (const Start& start : {Start{"the irregular start", true, 0.0}, Start{"a +-0.2 d0 disorder", false, 0.2}}) {
+    Lattice<D> L = make_lattice<D>(4, d0, start.jitter);
+    const int n = L.ps.size();
+    if (start.irregular_start) {
+      auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.ps.x);
+      std::mt19937 rng(2012);
+      std::uniform_real_distribution<double> pick(0.0, 1.0);
+      for (int i = 0; i < n; ++i) {
+        if (pick(rng) >= 0.5) continue;
+        for (int k = 0; k < std::max(1, D - 1); ++k) hx(i, k) += (pick(rng) < 0.5 ? -0.05 : 0.05) * d0;
+      }
+      Kokkos::deep_copy(L.ps.x, hx);
+    }
+    NeighborSearch<D> search;
+    const NeighborList nl = search.build(L.ps, 2.1 * d0);
+    auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.ps.x);
+    View<double*> p("p", n);
+    auto hp = Kokkos::create_mirror_view(p);
+    for (int i = 0; i < n; ++i) {
+      hp(i) = 5.0;
+      for (int k = 0; k < D; ++k) hp(i) += lin[k] * hx(i, k);
+    }
+    Kokkos::deep_copy(p, hp);
+    for (bool gc : {false, true}) {
+      Scheme scheme = scheme_for<D>(LaplacianModel::HL, GradientModel::Difference, d0);
+      scheme.gradient_correction = gc;
+      Operators<D> ops(scheme, d0);
+      View<double* [D]> g("g", n);
+      ops.gradient(L.ps, p, nl, kAllKinds, kAllKinds, g);
+      auto hg = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), g);
+      // every particle but the lattice's edges and corners; the top layer (half support) stays in
+      double worst = 0.0, worst_top = 0.0;
+      int count = 0, top = 0;
+      for (int i = 0; i < n; ++i) {
+        bool inner = true;
+        for (int k = 0; k + 1 < D; ++k) inner = inner && std::abs(hx(i, k)) < 2.5 * d0;
+        inner = inner && hx(i, D - 1) > -2.5 * d0;
+        if (!inner) continue;
+        double e = 0.0;
+        for (int k = 0; k < D; ++k) e = std::max(e, std::abs(hg(i, k) - lin[k]));
+        worst = std::max(worst, e);
+        ++count;
+        if (hx(i, D - 1) > 3.5 * d0) {
+          worst_top = std::max(worst_top, e);
+          ++top;
+        }
+      }
+      const std::string name = dim + " difference gradient" + (gc ? " with GC" : "") + " on " + start.name;
+      std::cout << "  " << name << ": max component error " << worst << " over " << count << " particles (top layer "
+                << worst_top << " over " << top << ")\n";
+      if (gc)
+        test::check(worst < 1e-10 && top > 0, name + " is exact for a linear field, the free-surface layer included");
+      else
+        test::check(worst > 1e-4, name + " is not exact (what GC corrects)");
+    }
+  }
+  // Fallback: three particles on one line. Their moment matrix has rank 1 (det = 0), so GC must leave the
+  // uncorrected sum (finite) instead of dividing by zero.
+  {
+    ParticleSet<D> ps(3);
+    auto hx = Kokkos::create_mirror_view(ps.x);
+    for (int i = 0; i < 3; ++i) {
+      for (int k = 0; k < D; ++k) hx(i, k) = 0.0;
+      hx(i, 0) = (i - 1) * d0;
+    }
+    Kokkos::deep_copy(ps.x, hx);
+    NeighborSearch<D> search;
+    const NeighborList nl = search.build(ps, 2.1 * d0);
+    View<double*> p("p", 3);
+    auto hp = Kokkos::create_mirror_view(p);
+    for (int i = 0; i < 3; ++i) hp(i) = lin[0] * hx(i, 0);
+    Kokkos::deep_copy(p, hp);
+    View<double* [D]> g0("g0", 3), g1("g1", 3);
+    Scheme scheme = scheme_for<D>(LaplacianModel::HL, GradientModel::Difference, d0);
+    Operators<D>(scheme, d0).gradient(ps, p, nl, kAllKinds, kAllKinds, g0);
+    scheme.gradient_correction = true;
+    Operators<D>(scheme, d0).gradient(ps, p, nl, kAllKinds, kAllKinds, g1);
+    auto h0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), g0);
+    auto h1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), g1);
+    bool same = true;
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < D; ++k) same = same && std::isfinite(h1(i, k)) && h1(i, k) == h0(i, k);
+    test::check(same, dim + " GC falls back to the uncorrected gradient where the moment matrix is singular");
+  }
+}
+
+/// DS (dynamic stabilisation): on a disordered set with random velocities and a solid row, pairs closer than
+/// d_DS end the step separating at least at (d_DS - r)/dt (checked on the isolated pair, where only one pair
+/// acts), the fluid's total momentum is unchanged where no solid is involved, a pair at or beyond d_DS is not
+/// touched, and a fluid particle next to a solid gets the whole correction.
+template <int D>
+void dynamic_stabilization() {
+  const double d0 = 0.1, dt = 1e-3, d_ds = 0.8 * d0;
+  const std::string dim = std::to_string(D) + "D";
+  Scheme scheme = scheme_for<D>(LaplacianModel::HL, GradientModel::CMPS, d0);
+  Operators<D> ops(scheme, d0);
+  // 1. an isolated fluid pair at 0.5 d0, approaching at 0.1 m/s each; a pair at 0.9 d0 far from it.
+  {
+    ParticleSet<D> ps(4);
+    auto hx = Kokkos::create_mirror_view(ps.x);
+    auto hu = Kokkos::create_mirror_view(ps.u);
+    for (int i = 0; i < 4; ++i)
+      for (int k = 0; k < D; ++k) hx(i, k) = hu(i, k) = 0.0;
+    hx(1, 0) = 0.5 * d0;
+    hu(0, 0) = 0.1;
+    hu(1, 0) = -0.1;
+    hx(2, 1) = hx(3, 1) = 10 * d0;
+    hx(3, 0) = 0.9 * d0;
+    hu(2, 0) = 0.1;
+    hu(3, 0) = -0.1;
+    Kokkos::deep_copy(ps.x, hx);
+    Kokkos::deep_copy(ps.u, hu);
+    NeighborSearch<D> search;
+    const NeighborList nl = search.build(ps, 2.1 * d0);
+    ops.stabilize(ps, nl, d_ds, dt);
+    auto u1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
+    auto x1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+    test::check_near(u1(1, 0) - u1(0, 0), (d_ds - 0.5 * d0) / dt, 1e-12,
+                     dim + " DS: a pair at 0.5 d0 separates at (d_DS - r)/dt after the step");
+    test::check_near(u1(0, 0) + u1(1, 0), 0.0, 1e-12, dim + " DS: the pair's momentum is unchanged");
+    // the relative velocity changed by (u1_1 - u1_0) - (-0.2); the separation by dt times that
+    test::check_near(x1(1, 0) - x1(0, 0), 0.5 * d0 + dt * ((u1(1, 0) - u1(0, 0)) + 0.2), 1e-12,
+                     dim + " DS: positions move by dt du");
+    test::check(u1(2, 0) == 0.1 && u1(3, 0) == -0.1, dim + " DS: a pair at 0.9 d0 (beyond d_DS) is untouched");
+  }
+  // 2. a disordered fluid block with random velocities: momentum conserved; a solid next to one particle.
+  {
+    Lattice<D> L = make_lattice<D>(3, d0, 0.3);
+    const int n = L.ps.size();
+    auto hu = Kokkos::create_mirror_view(L.ps.u);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> v(-0.2, 0.2);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < D; ++k) hu(i, k) = v(rng);
+    Kokkos::deep_copy(L.ps.u, hu);
+    NeighborSearch<D> search;
+    const NeighborList nl = search.build(L.ps, 2.1 * d0);
+    double before[3] = {0, 0, 0}, after[3] = {0, 0, 0};
+    std::vector<double> u0(n * D);  // a copy: on a host backend the mirror view is the view itself
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < D; ++k) {
+        before[k] += hu(i, k);
+        u0[i * D + k] = hu(i, k);
+      }
+    ops.stabilize(L.ps, nl, d_ds, dt);
+    auto h1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.ps.u);
+    double changed = 0.0;
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < D; ++k) {
+        after[k] += h1(i, k);
+        changed = std::max(changed, std::abs(h1(i, k) - u0[i * D + k]));
+      }
+    double drift = 0.0;
+    for (int k = 0; k < D; ++k) drift = std::max(drift, std::abs(after[k] - before[k]));
+    std::cout << "  " << dim << " DS on a +-0.3 d0 disordered block: largest du " << changed
+              << " m/s, momentum change " << drift << "\n";
+    test::check(changed > 1e-3, dim + " DS acts on the disordered block (some pair is closer than d_DS)");
+    test::check(drift < 1e-12 * n, dim + " DS conserves the fluid's momentum to round-off");
+  }
+  // 3. a fluid particle 0.5 d0 above a wall particle, at rest: it gets the whole (d_DS - r)/dt, the wall none.
+  {
+    ParticleSet<D> ps(2);
+    auto hx = Kokkos::create_mirror_view(ps.x);
+    auto hk = Kokkos::create_mirror_view(ps.kind);
+    for (int i = 0; i < 2; ++i)
+      for (int k = 0; k < D; ++k) hx(i, k) = 0.0;
+    hx(0, D - 1) = 0.5 * d0;
+    hk(0) = kind_id(Kind::Fluid);
+    hk(1) = kind_id(Kind::Wall);
+    Kokkos::deep_copy(ps.x, hx);
+    Kokkos::deep_copy(ps.kind, hk);
+    NeighborSearch<D> search;
+    const NeighborList nl = search.build(ps, 2.1 * d0);
+    ops.stabilize(ps, nl, d_ds, dt);
+    auto h1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
+    test::check_near(h1(0, D - 1), (d_ds - 0.5 * d0) / dt, 1e-12,
+                     dim + " DS: a fluid particle at 0.5 d0 from a wall leaves it at (d_DS - r)/dt");
+    test::check(h1(1, D - 1) == 0.0, dim + " DS: the wall does not move");
+  }
+}
+
 template <int D>
 void cmps_momentum() {
   const double d0 = 0.1;
@@ -256,6 +548,12 @@ int main(int argc, char** argv) {
   test::Session session(argc, argv);
   laplacians_and_gradients<2>();
   laplacians_and_gradients<3>();
+  hs_source_analytical<2>();
+  hs_source_analytical<3>();
+  gradient_correction<2>();
+  gradient_correction<3>();
+  dynamic_stabilization<2>();
+  dynamic_stabilization<3>();
   cmps_momentum<2>();
   cmps_momentum<3>();
   cmps_reference_on_the_surface<2>();

@@ -38,6 +38,49 @@ struct OperatorConstants {
   double n0_number_density = 0, n0_gradient = 0, n0_laplacian = 0, lambda0_laplacian = 0, n0_source = 0;
 };
 
+/// Solves M g = b in place (g <- M^-1 b) for the symmetric D x D moment matrix M of the gradient correction,
+/// unless M is ill-conditioned: cond_F(M) = |M|_F |M^-1|_F > max_condition (or det M <= 0) leaves b as it is
+/// and returns false (the fallback to the uncorrected gradient).
+template <int D>
+KOKKOS_INLINE_FUNCTION bool apply_inverse_moment(const double (&m)[3][3], double (&b)[3], double max_condition) {
+  double inv[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  double det;
+  if (D == 2) {
+    det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    if (!(det > 0.0)) return false;
+    inv[0][0] = m[1][1] / det;
+    inv[1][1] = m[0][0] / det;
+    inv[0][1] = -m[0][1] / det;
+    inv[1][0] = -m[1][0] / det;
+  } else {
+    const double c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1], c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2],
+                 c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+    det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
+    if (!(det > 0.0)) return false;
+    inv[0][0] = c00 / det;
+    inv[1][0] = c01 / det;
+    inv[2][0] = c02 / det;
+    inv[0][1] = (m[0][2] * m[2][1] - m[0][1] * m[2][2]) / det;
+    inv[1][1] = (m[0][0] * m[2][2] - m[0][2] * m[2][0]) / det;
+    inv[2][1] = (m[0][1] * m[2][0] - m[0][0] * m[2][1]) / det;
+    inv[0][2] = (m[0][1] * m[1][2] - m[0][2] * m[1][1]) / det;
+    inv[1][2] = (m[0][2] * m[1][0] - m[0][0] * m[1][2]) / det;
+    inv[2][2] = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) / det;
+  }
+  double nm = 0.0, ni = 0.0;
+  for (int a = 0; a < D; ++a)
+    for (int c = 0; c < D; ++c) {
+      nm += m[a][c] * m[a][c];
+      ni += inv[a][c] * inv[a][c];
+    }
+  if (!(Kokkos::Experimental::sqrt(nm * ni) <= max_condition)) return false;
+  double g[3] = {0, 0, 0};
+  for (int a = 0; a < D; ++a)
+    for (int c = 0; c < D; ++c) g[a] += inv[a][c] * b[c];
+  for (int a = 0; a < D; ++a) b[a] = g[a];
+  return true;
+}
+
 template <int D>
 class Operators {
  public:
@@ -156,6 +199,7 @@ class Operators {
     const auto nb = nl.neighbors;
     auto p = ps.p;
     const double re = scheme_.re_gradient;
+    const bool clip = scheme_.solid_pressure_floor;
     double a[D];
     for (int k = 0; k < D; ++k) a[k] = accel[k];
     Kokkos::parallel_for("mpsflow::Operators::solid_pressure", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
@@ -171,7 +215,8 @@ class Operators {
         ws += w;
         s += w * (p(j) + rho * h);
       }
-      p(i) = ws > 0.0 ? s / ws : 0.0;
+      const double ps_ = ws > 0.0 ? s / ws : 0.0;
+      p(i) = clip && ps_ < 0.0 ? 0.0 : ps_;
     });
   }
 
@@ -254,6 +299,48 @@ class Operators {
     });
   }
 
+  /// Dynamic stabilisation (DS, after Tsuruta, Khayyer & Gotoh 2013; doc/theory.md): a fluid particle i closer
+  /// than d_DS to a neighbour j gets the part of the separating normal velocity the pair lacks to be back at
+  /// d_DS after one step, Delta v = max(0, (d_DS - r)/dt - (u_j - u_i) . n), shared by mass: half of it against
+  /// a fluid neighbour (which takes the other half with the opposite sign, so momentum is conserved exactly),
+  /// all of it against a solid (infinite mass, at rest). Pairs at or beyond d_DS are untouched. Positions move
+  /// by dt du. Returns nothing; du is computed from one state (Jacobi), so the result does not depend on order.
+  void stabilize(ParticleSet<D>& ps, const NeighborList& nl, double distance, double dt) const {
+    const auto x = ps.x;
+    const auto kind = ps.kind;
+    const auto off = nl.offsets;
+    const auto nb = nl.neighbors;
+    const auto u = ps.u;
+    View<double* [D]> du("mpsflow::Operators::stabilization_du", ps.size());
+    const double d2 = distance * distance;
+    Kokkos::parallel_for("mpsflow::Operators::stabilize", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
+      if (kind(i) != kind_id(Kind::Fluid)) return;
+      double acc[D] = {};
+      for (int q = off(i); q < off(i + 1); ++q) {
+        const int j = nb(q);
+        const Vec<D> r = difference<D>(x, i, j);
+        const double r2 = dot(r, r);
+        if (r2 >= d2 || r2 == 0.0) continue;
+        const double rr = Kokkos::Experimental::sqrt(r2);
+        double vn = 0.0;  // (u_j - u_i) . n, n = r_ij / r: positive when separating
+        for (int k = 0; k < D; ++k) vn += (u(j, k) - u(i, k)) * r[k] / rr;
+        const double lack = (distance - rr) / dt - vn;
+        if (lack <= 0.0) continue;
+        const double share = kind(j) == kind_id(Kind::Fluid) ? 0.5 : 1.0;
+        for (int k = 0; k < D; ++k) acc[k] -= share * lack * r[k] / rr;
+      }
+      for (int k = 0; k < D; ++k) du(i, k) = acc[k];
+    });
+    auto xw = ps.x;
+    auto uw = ps.u;
+    Kokkos::parallel_for("mpsflow::Operators::stabilize_apply", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
+      for (int k = 0; k < D; ++k) {
+        uw(i, k) += du(i, k);
+        xw(i, k) += dt * du(i, k);
+      }
+    });
+  }
+
   /// pmin_i = min of p over i and its neighbours in mask (within the gradient radius).
   void pressure_minimum(const ParticleSet<D>& ps, const View<double*>& p, const NeighborList& nl, KindMask mask,
                         View<double*> pmin) const {
@@ -280,15 +367,18 @@ class Operators {
   ///                    or C = the lowest fluid p, at most 0 ("minimum"); written as (p_j - p_i) + s 2 (p_i - C),
   ///                    s = "CMPS Offset Scale", 1 by default
   ///   CMPS-local-min:  (d/n0) sum ((p_i + p_j) - (pmin_i + pmin_j)) r_ij / r^2 w
+  ///   difference:      (d/n0) sum (p_j - p_i) r_ij / r^2 w
+  /// With Gradient Correction the sum at i is multiplied by C_i^-1, C_i = (d/n0) sum r r^T / r^2 w, where C_i is
+  /// well conditioned (Khayyer & Gotoh 2011; doc/theory.md).
   /// Both CMPS forms are antisymmetric in i, j (linear momentum is conserved). The local-minimum form
   /// differentiates p - pmin, which is constant for a linear p on a lattice: see doc/theory.md.
   void gradient(const ParticleSet<D>& ps, const View<double*>& p, const NeighborList& nl, KindMask mask,
                 KindMask targets, View<double* [D]> grad) const {
     // The local minima serve the standard and local-minimum models only: CMPS takes one reference.
     View<double*> pmin;
-    if (scheme_.gradient != GradientModel::CMPS) {
+    if (scheme_.gradient == GradientModel::Standard || scheme_.gradient == GradientModel::CMPSLocalMin) {
       pmin = View<double*>("mpsflow::Operators::pmin", ps.size());
-      pressure_minimum(ps, p, nl, mask, pmin);
+      pressure_minimum(ps, p, nl, scheme_.pmin_fluid_only ? (mask & kFluidOnly) : mask, pmin);
     }
     const auto kind = ps.kind;
     // CMPS reference C of the pair scalar (p_i + p_j) - 2 C (doc/theory.md).
@@ -314,10 +404,14 @@ class Operators {
     const double scale = double(D) / c_.n0_gradient;
     const int model = int(scheme_.gradient);
     const double offset_scale = scheme_.cmps_offset_scale;
-    const int cmps = int(GradientModel::CMPS), local = int(GradientModel::CMPSLocalMin);
+    const int cmps = int(GradientModel::CMPS), local = int(GradientModel::CMPSLocalMin),
+              difference_form = int(GradientModel::Difference);
+    const bool correct = scheme_.gradient_correction;
+    const double max_condition = scheme_.gc_max_condition;
     Kokkos::parallel_for("mpsflow::Operators::gradient", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       if (!in_mask(targets, kind(i))) return;
-      double g[D] = {};
+      double g[3] = {0, 0, 0};
+      double moment[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};  // (d/n0) sum r r^T / r^2 w, for GC
       for (int a = off(i); a < off(i + 1); ++a) {
         const int j = nb(a);
         if (!in_mask(mask, kind(j))) continue;
@@ -332,11 +426,18 @@ class Operators {
         }
         else if (model == local)
           dp = (p(i) + p(j)) - (pmin(i) + pmin(j));
+        else if (model == difference_form)
+          dp = p(j) - p(i);
         else
           dp = p(j) - pmin(i);
         for (int k = 0; k < D; ++k) g[k] += dp * r[k] / r2 * w;
+        if (correct)
+          for (int k = 0; k < D; ++k)
+            for (int l = 0; l < D; ++l) moment[k][l] += scale * r[k] * r[l] / r2 * w;
       }
-      for (int k = 0; k < D; ++k) grad(i, k) = scale * g[k];
+      for (int k = 0; k < D; ++k) g[k] *= scale;
+      if (correct) apply_inverse_moment<D>(moment, g, max_condition);
+      for (int k = 0; k < D; ++k) grad(i, k) = g[k];
     });
   }
 

@@ -27,15 +27,27 @@ RCP<const ParameterList> Scheme::getValidParameters() {
   if (!valid.is_null()) return valid;
   valid = rcp(new ParameterList("Scheme"));
   valid->set("Gradient", "CMPS", "Pressure gradient model",
-             choices<GradientModel, 3>(
-                 Teuchos::tuple<std::string>("standard", "CMPS", "CMPS-local-min"),
+             choices<GradientModel, 4>(
+                 Teuchos::tuple<std::string>("standard", "CMPS", "CMPS-local-min", "difference"),
                  Teuchos::tuple<std::string>(
                      "Koshizuka & Oka 1996: (d/n0) sum (p_j - pmin_i) r/r^2 w",
                      "antisymmetric (conserves momentum): (d/n0) sum ((p_i + p_j) - 2 C) r/r^2 w with one reference C "
                      "for the whole set (CMPS Reference; doc/theory.md: why not the local minima)",
                      "theory.md's literal form (d/n0) sum ((p_i + p_j) - (pmin_i + pmin_j)) r/r^2 w with local minima: "
-                     "vanishes for linear fields on a lattice; kept to show it"),
-                 Teuchos::tuple(GradientModel::Standard, GradientModel::CMPS, GradientModel::CMPSLocalMin), "Gradient"));
+                     "vanishes for linear fields on a lattice; kept to show it",
+                     "(d/n0) sum (p_j - p_i) r/r^2 w: first-order consistent, the form Gradient Correction makes exact "
+                     "for linear fields on any positions (no repulsive offset: unstable alone)"),
+                 Teuchos::tuple(GradientModel::Standard, GradientModel::CMPS, GradientModel::CMPSLocalMin,
+                                GradientModel::Difference),
+                 "Gradient"));
+  valid->set("Gradient Correction", false,
+             "GC (Khayyer & Gotoh 2011): multiply the gradient's pair sum at i by the inverse of the moment matrix "
+             "C_i = (d/n0) sum r r^T / r^2 w (the identity on a full lattice), so that the difference form is "
+             "exact for linear fields on disordered positions (doc/theory.md)");
+  valid->set("Gradient Correction Max Condition", 20.0,
+             "GC only: where the moment matrix is ill-conditioned (cond_F(C_i) above this: a particle with few or "
+             "one-sided neighbours, a splash) the uncorrected sum is used",
+             range(1.0, 1e6));
   valid->set("CMPS Reference", "surface",
              "Gradient = CMPS only: the reference C of the pair scalar (p_i + p_j) - 2 C. surface: C = 0, the "
              "free-surface (Dirichlet) pressure, so the pressure-proportional error 2 (p_i - C) sum r/r^2 w vanishes "
@@ -69,6 +81,13 @@ RCP<const ParameterList> Scheme::getValidParameters() {
              "coefficient (doc/theory.md). PPE: wall particles are PPE unknowns with their own source, as in "
              "theory.md's step 3",
              rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("extrapolated", "PPE"))));
+  valid->set("Wall Pressure Floor", false,
+             "Wall Pressure = extrapolated: a solid particle whose extrapolated pressure is below the free-surface "
+             "value 0 takes 0 (above the water line the hydrostatic extrapolation gives suction, doc/theory.md)");
+  valid->set("Gradient Minimum Over", "all",
+             "Gradient = standard: the neighbours whose pressure pmin_i is taken over: all kinds (Koshizuka & Oka) "
+             "or fluid only (extrapolated solid pressures left out)",
+             rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("all", "fluid"))));
   valid->set("Density Relaxation", 0.0,
              "gamma >= 0: adds gamma (rho/dt^2)(n*-n0)/n0 to the HS source (beyond the paper: a density-error "
              "restoring term in the spirit of ECS, Khayyer & Gotoh 2011; 0 = the paper's pure HS)",
@@ -87,6 +106,12 @@ RCP<const ParameterList> Scheme::getValidParameters() {
           "(fluid next to a wall sits 1 d0 from the wall layer)",
           range(0.05, 1.0));
   col.set("Restitution", 0.2, "coefficient of restitution of the normal velocity", range(0.0, 1.0));
+  ParameterList& ds = valid->sublist("Dynamic Stabilization", false,
+                                     "DS (Tsuruta, Khayyer & Gotoh 2013): pairs closer than a distance get the "
+                                     "separating velocity that brings them back to it in one step, shared by mass "
+                                     "(momentum-conserving; doc/theory.md)");
+  ds.set("Enabled", false, "apply it after the pressure correction (and after collisions)");
+  ds.set("Distance re/d0", 0.8, "d_DS in d0: only pairs closer than this are touched", range(0.05, 1.0));
   ParameterList& visc = valid->sublist("Viscosity", false, "Viscous term nu lap u (off in the paper's verifications)");
   visc.set("Enabled", false, "add nu lap u to the explicit step");
   visc.set("Kinematic Viscosity", 1.0e-6, "nu [m^2/s]", range(0.0, 1.0));
@@ -102,9 +127,13 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.cmps_surface_reference = list.get<std::string>("CMPS Reference") == "surface";
   s.cmps_clip_negative = list.get<std::string>("CMPS Negative Pressure") == "clip";
   s.cmps_offset_scale = list.get<double>("CMPS Offset Scale");
+  s.gradient_correction = list.get<bool>("Gradient Correction");
+  s.gc_max_condition = list.get<double>("Gradient Correction Max Condition");
   s.beta = list.get<double>("Free Surface Beta");
   s.density_relaxation = list.get<double>("Density Relaxation");
   s.walls_in_ppe = list.get<std::string>("Wall Pressure") == "PPE";
+  s.solid_pressure_floor = list.get<bool>("Wall Pressure Floor");
+  s.pmin_fluid_only = list.get<std::string>("Gradient Minimum Over") == "fluid";
   s.re_number_density = list.get<double>("Number Density re/d0") * d0;
   s.re_gradient = list.get<double>("Gradient re/d0") * d0;
   s.re_laplacian = list.get<double>("Laplacian re/d0") * d0;
@@ -113,6 +142,8 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.collision_distance = list.sublist("Collision").get<double>("Distance re/d0") * d0;
   s.collision_wall_distance = list.sublist("Collision").get<double>("Wall Distance re/d0") * d0;
   s.restitution = list.sublist("Collision").get<double>("Restitution");
+  s.stabilization = list.sublist("Dynamic Stabilization").get<bool>("Enabled");
+  s.stabilization_distance = list.sublist("Dynamic Stabilization").get<double>("Distance re/d0") * d0;
   s.viscosity = list.sublist("Viscosity").get<bool>("Enabled");
   s.nu = list.sublist("Viscosity").get<double>("Kinematic Viscosity");
   return s;
@@ -123,7 +154,12 @@ double Scheme::max_radius() const {
 }
 
 std::string Scheme::name() const {
-  std::string s = gradient == GradientModel::Standard ? "MPS" : (gradient == GradientModel::CMPS ? "CMPS" : "CMPS(local-min)");
+  std::string s = gradient == GradientModel::Standard
+                      ? "MPS"
+                      : (gradient == GradientModel::CMPS ? "CMPS"
+                                                         : (gradient == GradientModel::Difference ? "MPS(difference)"
+                                                                                                  : "CMPS(local-min)"));
+  if (gradient_correction) s += "-GC";
   if (source == SourceModel::HS) s += "-HS";
   if (laplacian == LaplacianModel::HL) s += "-HL";
   return s;

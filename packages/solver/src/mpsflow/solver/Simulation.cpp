@@ -107,6 +107,11 @@ struct Simulation<D>::Impl {
   void sample_probes();
   void write_snapshot();
   void log_step(double dt, double wall);
+  struct FluidMotion {
+    long long count = 0;
+    double rms_speed = 0.0, max_speed = 0.0;
+  };
+  FluidMotion fluid_motion() const;
   void write_summary() const;
   void write_probe_hdf5() const;
 };
@@ -156,7 +161,7 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
   xdmf = std::make_unique<io::XdmfIndex>((out_dir / "particles.xdmf").string());
   step_log.open(out_dir / "steps.csv");
   step_log << "step,time,dt,ppe_iterations,ppe_residual,ppe_converged,unknowns,dirichlet,pinned_clusters,"
-              "t_neighbor,t_operators,t_assembly,t_preconditioner,t_solve,t_output,t_step\n";
+              "t_neighbor,t_operators,t_assembly,t_preconditioner,t_solve,t_output,t_step,fluid,rms_speed,max_speed\n";
   probe_csv.open(out_dir / "probes.csv");
   probe_csv << "time";
   for (const auto& p : probes) probe_csv << "," << p.name;
@@ -335,6 +340,7 @@ void Simulation<D>::Impl::advance(double dt) {
   }
   if (scheme.collision)
     ops->collide(ps, nl, scheme.collision_distance, scheme.collision_wall_distance, scheme.restitution, dt);
+  if (scheme.stabilization) ops->stabilize(ps, nl, scheme.stabilization_distance, dt);
   timers.charge(Component::Operators);
   t = t_next;
   ++step;
@@ -461,7 +467,29 @@ void Simulation<D>::Impl::log_step(double dt, double wall) {
            << std::setprecision(4) << last_solve.relative_residual << "," << int(last_solve.converged) << ","
            << last_system.num_unknowns << "," << last_system.num_dirichlet << "," << last_system.pinned_clusters;
   for (int c = 0; c < Timers::N; ++c) step_log << "," << std::setprecision(4) << timers.step(Component(c));
-  step_log << "," << wall << "\n";
+  const FluidMotion m = fluid_motion();
+  step_log << "," << wall << "," << m.count << "," << std::setprecision(6) << m.rms_speed << "," << m.max_speed << "\n";
+}
+
+/// RMS and largest speed of the fluid particles, and their count: how still a fluid at rest stays, step by step.
+template <int D>
+typename Simulation<D>::Impl::FluidMotion Simulation<D>::Impl::fluid_motion() const {
+  const auto u = ps.u;
+  const auto kind = ps.kind;
+  double sum2 = 0.0, max2 = 0.0;
+  long long count = 0;
+  Kokkos::parallel_reduce(
+      "mpsflow::Simulation::fluid_motion", RangePolicy(0, ps.size()),
+      KOKKOS_LAMBDA(const int i, double& s, double& m, long long& c) {
+        if (kind(i) != kind_id(Kind::Fluid)) return;
+        double q = 0.0;
+        for (int k = 0; k < D; ++k) q += u(i, k) * u(i, k);
+        s += q;
+        m = q > m ? q : m;
+        ++c;
+      },
+      sum2, Kokkos::Max<double>(max2), count);
+  return {count, count ? std::sqrt(sum2 / count) : 0.0, std::sqrt(max2)};
 }
 
 template <int D>
