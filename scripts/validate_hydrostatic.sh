@@ -21,7 +21,7 @@ export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}" OMP_PROC_BIND="${OMP_PROC_BIND:-s
       overlay=(); [ -n "$variant" ] && overlay=(--overlay input/hydrostatic/lattice-stable-gradient.xml)
       run="$ROOT/$scheme-$start$variant"
       echo "== $scheme $start$variant"
-      "$MPSFLOW" input/hydrostatic/excited-tank-3d.xml "${overlay[@]}" --scheme "input/schemes/$scheme.xml" \
+      "$MPSFLOW" input/hydrostatic/excited-tank-3d.xml --scheme "input/schemes/$scheme.xml" "${overlay[@]}" \
         --set "Time/End Time=$END" --set "Scene/Perturbation/Enabled=$perturb" \
         --set "Output/Directory=$run" --set "Output/Snapshot Interval=0.005" \
         --set "Output/Progress Interval=60" | tail -n 1 || echo "   (run stopped: see $run/summary.json)"
@@ -35,7 +35,7 @@ if [ "${2:-}" = "--convergence" ]; then
     for d0 in 0.02 0.01 0.005; do
       dt=$(/usr/bin/python3 -c "print($d0 * 0.1)")
       echo "== convergence $scheme d0 = $d0, dt = $dt"
-      "$MPSFLOW" input/hydrostatic/excited-tank-3d.xml "${overlay[@]}" --scheme "input/schemes/$scheme.xml" \
+      "$MPSFLOW" input/hydrostatic/excited-tank-3d.xml --scheme "input/schemes/$scheme.xml" "${overlay[@]}" \
         --set "Scene/Particle Spacing=$d0" --set "Time/Time Step=$dt" --set "Time/End Time=0.245" \
         --set "Output/Progress Interval=60" \
         --set "Output/Directory=$ROOT/convergence-$scheme-$d0" --set "Output/Snapshot Interval=0" | tail -n 1 || true

@@ -78,6 +78,31 @@ mpsflow_case_test(NAME tank_at_rest_2d LABELS verification
        "--set" "Output/Snapshot Interval=0.1"
   CHECK "scripts/check_rest.py out/tank_at_rest_2d --max-rms 0.06 --max-rms-speed 0.05")
 
+# Still water for seconds, with each tank case's default scheme (CMPS-HS-HL at the lattice-stable gradient radius
+# with collisions; doc/validation.md "Still water"). The run itself fails if a fluid particle crosses a wall or
+# anything turns non-finite. Targets of the stability issue: no particle lost, RMS speed < 0.5 % of sqrt(g h),
+# RMS pressure error < 2 % of rho g h. Measured (2 threads): 2D regular 10 s: speed 0.33 %, pressure 15.6 %;
+# 2D irregular 10 s: 0.40 %, 15.0 %; 3D regular 2 s: 1.8 %, 11.5 %. The speed target is asserted where it is met
+# (2D); the pressure error grows with the HS source's volume drift (doc/validation.md) and is asserted below
+# 0.2 (2D) / 0.15 (3D) as a guard against getting worse, not as the target.
+mpsflow_case_test(NAME still_water_2d_10s LABELS verification TIMEOUT 600
+  ARGS ${tank2} --set Scene/Gravity/Type=constant "--set" "Time/End Time=10" "--set" "Output/Snapshot Interval=1"
+  CHECK "scripts/check_rest.py out/still_water_2d_10s --until 10 --no-loss --max-rms-speed 0.005 --max-rms 0.2")
+mpsflow_case_test(NAME still_water_2d_10s_irregular LABELS verification TIMEOUT 600
+  ARGS ${tank2} --set Scene/Gravity/Type=constant --set Scene/Perturbation/Enabled=true "--set" "Time/End Time=10"
+       "--set" "Output/Snapshot Interval=1"
+  CHECK "scripts/check_rest.py out/still_water_2d_10s_irregular --until 10 --no-loss --max-rms-speed 0.005 --max-rms 0.2")
+mpsflow_case_test(NAME still_water_3d_2s LABELS verification TIMEOUT 900
+  ARGS ${tank3} --set Scene/Gravity/Type=constant "--set" "Time/End Time=2" "--set" "Output/Snapshot Interval=0.5"
+  CHECK "scripts/check_rest.py out/still_water_3d_2s --until 2 --no-loss --max-rms-speed 0.03 --max-rms 0.15")
+
+# The 2D dam break (Koshizuka & Oka's column, a = 0.146 m, d0 = 4 mm) with its default CMPS-HS-HL + DS to
+# t sqrt(g/a) = 10 (1.21 s): no blow-up (the run fails on one), the front reaches the far wall. The front runs
+# ahead of Martin & Moyce by 12-19 % up to the wall (target 5 %, not met; doc/validation.md); asserted below 25 %.
+mpsflow_case_test(NAME dam_break_2d LABELS verification TIMEOUT 900
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/column-2d.xml
+  CHECK "scripts/surge_front.py out/dam_break_2d --max-error 0.25")
+
 # The paper's excited tank at its resolution (d0 = 0.01 m, dt = 1e-3 s) to t = 0.245 s, RMS error of p at A
 # over (rho g h_A). Standard gradient + HS + HL: below 10 % on the regular start (measured 4.2 %), below 15 % on
 # the irregular one (measured 11.3 %: the +-0.05 d0 displacements are never corrected by HS, which sees only
@@ -100,15 +125,15 @@ mpsflow_case_test(NAME excited_tank_3d_mps_hs_hl_irregular LABELS verification
 # 0.12 (measured 0.080). With the case's own re = 2.1 d0 CMPS-HS-HL is 0.49 to 0.245 s (doc/validation.md).
 set(lattice ${CMAKE_SOURCE_DIR}/input/hydrostatic/lattice-stable-gradient.xml)
 mpsflow_case_test(NAME excited_tank_3d_cmps_hs_hl_regular LABELS verification
-  ARGS ${tank3} --overlay ${lattice} --scheme ${schemes}/cmps-hs-hl.xml "--set" "Time/End Time=0.245"
+  ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} "--set" "Time/End Time=0.245"
        "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py out/excited_tank_3d_cmps_hs_hl_regular --until 0.245 --max-rms 0.05")
 mpsflow_case_test(NAME excited_tank_3d_cmps_hs_hl_irregular LABELS verification
-  ARGS ${tank3} --overlay ${lattice} --scheme ${schemes}/cmps-hs-hl.xml --set Scene/Perturbation/Enabled=true
+  ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} --set Scene/Perturbation/Enabled=true
        "--set" "Time/End Time=0.147" "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py out/excited_tank_3d_cmps_hs_hl_irregular --since 0.02 --until 0.147 --max-rms 0.12")
 mpsflow_case_test(NAME excited_tank_2d_cmps_hs_hl_regular LABELS verification
-  ARGS ${tank2} --overlay ${lattice} --scheme ${schemes}/cmps-hs-hl.xml "--set" "Time/End Time=0.245"
+  ARGS ${tank2} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} "--set" "Time/End Time=0.245"
        "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py out/excited_tank_2d_cmps_hs_hl_regular --until 0.245 --max-rms 0.07")
 mpsflow_case_test(NAME excited_tank_2d_mps_hs_hl_regular LABELS verification

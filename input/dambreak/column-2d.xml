@@ -30,6 +30,11 @@
     <Parameter name="Gradient" type="string" value="CMPS"/>
     <Parameter name="Laplacian" type="string" value="HL"/>
     <Parameter name="Source" type="string" value="HS"/>
+    <!-- DS (doc/theory.md): without it CMPS-HS-HL blows up at the far-wall impact (t = 0.20 s; with the
+         collision model alone at 0.27 s), a particle driven through the wall corner (doc/validation.md). -->
+    <ParameterList name="Dynamic Stabilization">
+      <Parameter name="Enabled" type="bool" value="true"/>
+    </ParameterList>
   </ParameterList>
   <ParameterList name="Time">
     <Parameter name="Control" type="string" value="courant"/>

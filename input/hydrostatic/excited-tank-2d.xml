@@ -2,10 +2,10 @@
      section 3(1)): a cube tank of 0.18 m, water depth 0.16 m, d0 = 0.01 m, dt = 1e-3 s, inviscid,
      g_d(t) = g (1 + 0.5 sin(2 pi t / T) exp(0.03 pi t / T)), T = 0.02 s. Regular start.
      Schemes: add   - -scheme input/schemes/mps.xml | cmps-hs.xml | cmps-hs-hl.xml (the paper's three).
-     The default here is the standard gradient with HS and HL (mps-hs-hl.xml). The paper's CMPS-HS-HL holds
-     the tank only with the gradient radius of the lattice-stable window: add
-     - -overlay input/hydrostatic/lattice-stable-gradient.xml (doc/theory.md; at re = 2.1 d0 it shears apart
-     from t ~ 0.08 s).
+     The default here is the paper's CMPS-HS-HL with the gradient radius of the lattice-stable window
+     (re = 1.45 d0) and collisions, input/schemes/cmps-hs-hl-lattice.xml: the scheme that holds still water here
+     (doc/validation.md). The scheme files set their own radius: - -scheme input/schemes/cmps-hs-hl.xml is
+     CMPS-HS-HL at re = 2.1 d0, which shears the tank apart from t ~ 0.08 s (doc/theory.md).
      Irregular start: - -set Scene/Perturbation/Enabled=true (half of the fluid particles moved by +-0.05 d0
      in x, seeded). Measuring point A: (0.09, 0.02), on the vertical centre line, 2 d0 above the
      bottom (doc/validation.md). -->
@@ -41,9 +41,17 @@
     </ParameterList>
   </ParameterList>
   <ParameterList name="Scheme">
-    <Parameter name="Gradient" type="string" value="standard"/>
+    <!-- The paper's CMPS-HS-HL with the lattice-stable gradient radius and collisions
+         (input/schemes/cmps-hs-hl-lattice.xml): of the schemes run here, the one that holds this tank still under
+         constant gravity (doc/validation.md, "Still water"); the standard gradient gains energy at rest and
+         blows up (2D MPS-HS-HL at 0.87 s). -->
+    <Parameter name="Gradient" type="string" value="CMPS"/>
     <Parameter name="Laplacian" type="string" value="HL"/>
     <Parameter name="Source" type="string" value="HS"/>
+    <Parameter name="Gradient re/d0" type="double" value="1.45"/>
+    <ParameterList name="Collision">
+      <Parameter name="Enabled" type="bool" value="true"/>
+    </ParameterList>
     <!-- The designed gravity turns upward at the troughs from t = 0.147 s: the exact pressure is negative
          there, so CMPS keeps negative pressures in this case (the dam break clips them). -->
     <Parameter name="CMPS Negative Pressure" type="string" value="keep"/>

@@ -4,5 +4,11 @@
     <Parameter name="Gradient" type="string" value="standard"/>
     <Parameter name="Laplacian" type="string" value="standard"/>
     <Parameter name="Source" type="string" value="standard"/>
+    <!-- the gradient radius and the collision model belong to the scheme, so that a case's own choice
+         (the tank cases' lattice-stable radius) does not leak into it -->
+    <Parameter name="Gradient re/d0" type="double" value="2.1"/>
+    <ParameterList name="Collision">
+      <Parameter name="Enabled" type="bool" value="false"/>
+    </ParameterList>
   </ParameterList>
 </ParameterList>

@@ -3,6 +3,7 @@
 /// - each Laplacian on constant, linear and quadratic fields;
 /// - each gradient on a linear field; GC exact for linear fields on disordered positions, with its fallback;
 /// - Dn/Dt of a uniform expansion against -n0 div u;
+/// - ECS: its two terms on compressed and uncompressed particles;
 /// - DS: the separation it restores, momentum conservation, pairs beyond its distance untouched;
 /// - the HS source the step calls (hs_source) against expanding, quadratic and solenoidal velocity fields;
 /// - CMPS momentum conservation on an irregular set with random pressures (negative ones too), both references:
@@ -451,6 +452,38 @@ void dynamic_stabilization() {
   }
 }
 
+/// ECS on three particles: at n0 with a compression rate (no density error) it adds |e| Dn/Dt = 0 and
+/// |dt Dn/Dt/n0| (n - n0)/dt = 0: unchanged; compressed (n = 1.02 n0) and being compressed it adds a positive
+/// term of the formula's size; compressed but at rest (Dn/Dt = 0) it adds nothing (the coefficients follow
+/// the flow's compression rate, not the error alone).
+template <int D>
+void error_compensating_source() {
+  const double d0 = 0.1, rho = 1000.0, dt = 1e-3;
+  const std::string dim = std::to_string(D) + "D";
+  Operators<D> ops(scheme_for<D>(LaplacianModel::HL, GradientModel::CMPS, d0), d0);
+  const double n0 = ops.constants().n0_number_density;
+  View<double*> n("n", 3), b("b", 3);
+  auto hn = Kokkos::create_mirror_view(n);
+  auto hb = Kokkos::create_mirror_view(b);
+  const double rate = 0.5 * n0;  // Dn/Dt [1/s]
+  const double b_hs = rho / (n0 * dt) * rate;
+  hn(0) = n0;
+  hb(0) = b_hs;
+  hn(1) = 1.02 * n0;
+  hb(1) = b_hs;
+  hn(2) = 1.02 * n0;
+  hb(2) = 0.0;
+  Kokkos::deep_copy(n, hn);
+  Kokkos::deep_copy(b, hb);
+  ops.add_error_compensating_source(n, rho, dt, b);
+  auto out = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b);
+  const double expected = b_hs + rho / (n0 * dt) * (0.02 * rate + std::abs(dt * rate / n0) * 0.02 * n0 / dt);
+  test::check_near(out(0), b_hs, 1e-9 * b_hs, dim + " ECS leaves a particle at n0 unchanged");
+  test::check_near(out(1), expected, 1e-9 * expected, dim + " ECS adds its two terms for a compressed, compressing particle");
+  test::check(out(1) > b_hs, dim + " ECS raises the source (and the pressure) where the fluid is compressed");
+  test::check_near(out(2), 0.0, 1e-12, dim + " ECS adds nothing where Dn/Dt = 0");
+}
+
 template <int D>
 void cmps_momentum() {
   const double d0 = 0.1;
@@ -554,6 +587,8 @@ int main(int argc, char** argv) {
   gradient_correction<3>();
   dynamic_stabilization<2>();
   dynamic_stabilization<3>();
+  error_compensating_source<2>();
+  error_compensating_source<3>();
   cmps_momentum<2>();
   cmps_momentum<3>();
   cmps_reference_on_the_surface<2>();

@@ -255,6 +255,22 @@ class Operators {
     });
   }
 
+  /// ECS (Khayyer & Gotoh 2011; doc/theory.md) added to an HS source b = (rho / (n0 dt)) Dn/Dt:
+  ///   b_i += (rho / (n0 dt)) [ |e_i| Dn/Dt_i + |dt Dn/Dt_i / n0| (n*_i - n0) / dt ],  e_i = (n*_i - n0) / n0,
+  /// with Dn/Dt_i read back from b_i. Both terms vanish for a fluid at its reference density that is not being
+  /// compressed; the second restores a density error at a rate set by the flow's own compression rate.
+  void add_error_compensating_source(const View<double*>& n_star, double rho, double dt, View<double*> b) const {
+    const double n0 = c_.n0_number_density;
+    const double to_rate = n0 * dt / rho;  // b -> Dn/Dt
+    const double scale = rho / (n0 * dt);
+    Kokkos::parallel_for("mpsflow::Operators::ecs", RangePolicy(0, b.extent(0)), KOKKOS_LAMBDA(const int i) {
+      const double rate = b(i) * to_rate;
+      const double e = (n_star(i) - n0) / n0;
+      b(i) += scale * (Kokkos::Experimental::fabs(e) * rate +
+                       Kokkos::Experimental::fabs(dt * rate / n0) * (n_star(i) - n0) / dt);
+    });
+  }
+
   /// Collision model of Koshizuka's MPS codes: a fluid particle i closer than a distance (one for fluid
   /// neighbours, one for solids) to a neighbour j
   /// and approaching it loses the approaching normal velocity, with restitution e: against a solid
@@ -407,6 +423,9 @@ class Operators {
     const int cmps = int(GradientModel::CMPS), local = int(GradientModel::CMPSLocalMin),
               difference_form = int(GradientModel::Difference);
     const bool correct = scheme_.gradient_correction;
+    const bool surface_only = scheme_.gc_surface_only;
+    const double surface_n = scheme_.beta * c_.n0_number_density;
+    const auto nd = ps.n;
     const double max_condition = scheme_.gc_max_condition;
     Kokkos::parallel_for("mpsflow::Operators::gradient", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       if (!in_mask(targets, kind(i))) return;
@@ -436,7 +455,7 @@ class Operators {
             for (int l = 0; l < D; ++l) moment[k][l] += scale * r[k] * r[l] / r2 * w;
       }
       for (int k = 0; k < D; ++k) g[k] *= scale;
-      if (correct) apply_inverse_moment<D>(moment, g, max_condition);
+      if (correct && (!surface_only || nd(i) < surface_n)) apply_inverse_moment<D>(moment, g, max_condition);
       for (int k = 0; k < D; ++k) grad(i, k) = g[k];
     });
   }

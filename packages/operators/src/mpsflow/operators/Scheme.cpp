@@ -44,6 +44,11 @@ RCP<const ParameterList> Scheme::getValidParameters() {
              "GC (Khayyer & Gotoh 2011): multiply the gradient's pair sum at i by the inverse of the moment matrix "
              "C_i = (d/n0) sum r r^T / r^2 w (the identity on a full lattice), so that the difference form is "
              "exact for linear fields on disordered positions (doc/theory.md)");
+  valid->set("Gradient Correction Scope", "all",
+             "GC only: all particles, or free-surface particles only (n* < beta n0, the PPE's Dirichlet rule): "
+             "there the support is cut and the uncorrected sum carries about half of the gradient; elsewhere the "
+             "scheme keeps its own form (CMPS stays antisymmetric in the bulk)",
+             rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("all", "surface"))));
   valid->set("Gradient Correction Max Condition", 20.0,
              "GC only: where the moment matrix is ill-conditioned (cond_F(C_i) above this: a particle with few or "
              "one-sided neighbours, a splash) the uncorrected sum is used",
@@ -88,6 +93,10 @@ RCP<const ParameterList> Scheme::getValidParameters() {
              "Gradient = standard: the neighbours whose pressure pmin_i is taken over: all kinds (Koshizuka & Oka) "
              "or fluid only (extrapolated solid pressures left out)",
              rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("all", "fluid"))));
+  valid->set("Error Compensating Source", false,
+             "Source = HS only: ECS (Khayyer & Gotoh 2011) adds (rho/(n0 dt)) [|e| Dn/Dt + |dt Dn/Dt / n0| (n* - n0)/dt], "
+             "e = (n* - n0)/n0: a density-error term whose coefficients follow the flow's own compression rate "
+             "(doc/theory.md)");
   valid->set("Density Relaxation", 0.0,
              "gamma >= 0: adds gamma (rho/dt^2)(n*-n0)/n0 to the HS source (beyond the paper: a density-error "
              "restoring term in the spirit of ECS, Khayyer & Gotoh 2011; 0 = the paper's pure HS)",
@@ -129,8 +138,10 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.cmps_offset_scale = list.get<double>("CMPS Offset Scale");
   s.gradient_correction = list.get<bool>("Gradient Correction");
   s.gc_max_condition = list.get<double>("Gradient Correction Max Condition");
+  s.gc_surface_only = list.get<std::string>("Gradient Correction Scope") == "surface";
   s.beta = list.get<double>("Free Surface Beta");
   s.density_relaxation = list.get<double>("Density Relaxation");
+  s.ecs = list.get<bool>("Error Compensating Source");
   s.walls_in_ppe = list.get<std::string>("Wall Pressure") == "PPE";
   s.solid_pressure_floor = list.get<bool>("Wall Pressure Floor");
   s.pmin_fluid_only = list.get<std::string>("Gradient Minimum Over") == "fluid";

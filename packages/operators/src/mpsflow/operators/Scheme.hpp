@@ -20,11 +20,13 @@ struct Scheme {
   bool cmps_clip_negative = true;      ///< CMPS takes negative pressures as 0 (no attracting pairs)
   double cmps_offset_scale = 1.0;  ///< s of the CMPS term s 2 (p_i - C): 1 = CMPS (a diagnostic otherwise)
   bool gradient_correction = false;     ///< GC: the gradient's pair sum times the inverse moment matrix C_i
-  double gc_max_condition = 20.0;       ///< GC falls back to the uncorrected sum where cond(C_i^-1) exceeds this
+  double gc_max_condition = 20.0;
+  bool gc_surface_only = false;         ///< GC on free-surface particles (n* < beta n0) only       ///< GC falls back to the uncorrected sum where cond(C_i^-1) exceeds this
   double beta = 0.97;            ///< free surface: n* < beta n0
   bool walls_in_ppe = false;
   bool solid_pressure_floor = false;  ///< extrapolated solid pressures below 0 (the free surface's) are taken as 0
   bool pmin_fluid_only = false;       ///< standard gradient: pmin_i over fluid neighbours only        ///< wall particles are PPE unknowns (theory.md) or take extrapolated pressure
+  bool ecs = false;                 ///< error-compensating source of Khayyer & Gotoh 2011 (with HS)
   double density_relaxation = 0.0;  ///< gamma of the added density-error term gamma (rho/dt^2)(n*-n0)/n0
   double re_number_density = 0;  ///< kernel radii [m]
   double re_gradient = 0;
