@@ -1,0 +1,144 @@
+#!/usr/bin/env bash
+# The stability ablation of doc/validation.md: every remedy alone and the combinations that matter, for the
+# standard gradient (MPS-HS-HL), CMPS-HS-HL at re = 2.1 d0 and the tank cases' default (CMPS-HS-HL at the
+# lattice-stable re = 1.45 d0 with collisions, input/schemes/cmps-hs-hl-lattice.xml), on the hard cases:
+#   still water (the excited-tank cases under constant gravity): 2D to 10 s, 3D to 2 s (scripts/still_water.sh);
+#   the 2D dam break (input/dambreak/column-2d.xml) to t sqrt(g/a) = 10, front against Martin & Moyce;
+#   the excited tank, 3D, to 0.245 s: RMS error at A (scripts/check_hydrostatic.py).
+# Two runs at a time, one thread each (about 15 minutes on the project's 2-core machine). Writes
+# out/ablation/table.md (the tables of doc/validation.md) and the runs under out/still-water, out/ablation.
+#   bash scripts/stability_ablation.sh
+set -uo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$here"
+MPSFLOW="${MPSFLOW_BUILD:-$here/build}/apps/mpsflow"
+export OMP_NUM_THREADS=1 OMP_PROC_BIND=false
+ROOT=out/ablation
+mkdir -p "$ROOT"
+S=input/schemes
+floor='Scheme/Wall Pressure Floor=true'
+pminf='Scheme/Gradient Minimum Over=fluid'
+gc='Scheme/Gradient Correction=true'
+ds='Scheme/Dynamic Stabilization/Enabled=true'
+ecs='Scheme/Error Compensating Source=true'
+col='Scheme/Collision/Enabled=true'
+irr='Scene/Perturbation/Enabled=true'
+# kind|name|options (options separated by ';', each "--flag value")
+jobs=(
+  "sw2|mps-hs-hl|--scheme $S/mps-hs-hl.xml"
+  "sw2|mps-hs-hl+floor|--scheme $S/mps-hs-hl.xml;--set $floor"
+  "sw2|mps-hs-hl+pmin-fluid|--scheme $S/mps-hs-hl.xml;--set $pminf"
+  "sw2|mps-hs-hl+GC|--scheme $S/mps-hs-hl.xml;--set $gc"
+  "sw2|mps-hs-hl+DS|--scheme $S/mps-hs-hl.xml;--set $ds"
+  "sw2|mps-hs-hl+ECS|--scheme $S/mps-hs-hl.xml;--set $ecs"
+  "sw2|mps-hs-hl+collision|--scheme $S/mps-hs-hl.xml;--set $col"
+  "sw2|mps-hs-hl+floor+DS+collision|--scheme $S/mps-hs-hl.xml;--set $floor;--set $ds;--set $col"
+  "sw2|mps-hs-hl-irregular|--scheme $S/mps-hs-hl.xml;--set $irr"
+  "sw2|mps|--scheme $S/mps.xml"
+  "sw2|cmps-hs|--scheme $S/cmps-hs.xml"
+  "sw2|cmps-hs-hl|--scheme $S/cmps-hs-hl.xml"
+  "sw2|cmps-hs-hl+GC|--scheme $S/cmps-hs-hl.xml;--set $gc"
+  "sw2|cmps-hs-hl+DS|--scheme $S/cmps-hs-hl.xml;--set $ds"
+  "sw2|cmps-hs-hl+ECS|--scheme $S/cmps-hs-hl.xml;--set $ecs"
+  "sw2|cmps-hs-hl+floor|--scheme $S/cmps-hs-hl.xml;--set $floor"
+  "sw2|default|"
+  "sw2|default-irregular|--set $irr"
+  "sw2|default+DS|--set $ds"
+  "sw2|default+ECS|--set $ecs"
+  "sw3|mps-hs-hl|--scheme $S/mps-hs-hl.xml"
+  "sw3|cmps-hs-hl|--scheme $S/cmps-hs-hl.xml"
+  "sw3|default|"
+  "sw3|default+DS|--set $ds"
+  "sw3|default-irregular|--set $irr"
+  "db2|cmps-hs-hl|--set Scheme/Dynamic Stabilization/Enabled=false"
+  "db2|cmps-hs-hl+collision|--set Scheme/Dynamic Stabilization/Enabled=false;--set $col"
+  "db2|cmps-hs-hl+DS (default)|"
+  "db2|cmps-hs-hl+DS+collision|--set $col"
+  "db2|cmps-hs+DS|--scheme $S/cmps-hs.xml"
+  "db2|mps-hs-hl+DS|--scheme $S/mps-hs-hl.xml"
+  "db2|mps-hs-hl+collision|--scheme $S/mps-hs-hl.xml;--set Scheme/Dynamic Stabilization/Enabled=false;--set $col"
+  "db2|mps+DS|--scheme $S/mps.xml"
+  "db2L|cmps-hs-hl+DS (default)|--overlay input/dambreak/column-2d-large.xml"
+  "ex3|cmps-hs-hl re2.1|--scheme $S/cmps-hs-hl.xml"
+  "ex3|cmps-hs-hl re2.1+DS|--scheme $S/cmps-hs-hl.xml;--set $ds"
+  "ex3|cmps-hs-hl re2.1+GC|--scheme $S/cmps-hs-hl.xml;--set $gc"
+  "ex3|cmps-hs-hl re2.1+ECS|--scheme $S/cmps-hs-hl.xml;--set $ecs"
+  "ex3|default|"
+  "ex3|default+DS|--set $ds"
+  "ex3|mps-hs-hl|--scheme $S/mps-hs-hl.xml"
+)
+one() {
+  local kind="${1%%|*}" rest="${1#*|}"
+  local name="${rest%%|*}" opts="${rest#*|}"
+  local args=() o
+  IFS=';' read -ra parts <<<"$opts"
+  for o in "${parts[@]}"; do [ -n "$o" ] && args+=("${o%% *}" "${o#* }"); done
+  local tag; tag=$(echo "$name" | tr ' +()' '_p__')
+  case "$kind" in
+    sw2) bash scripts/still_water.sh 2d 10 "$tag" "${args[@]}" > "$ROOT/sw2-$tag.txt" 2>&1 ;;
+    sw3) bash scripts/still_water.sh 3d 2 "$tag" "${args[@]}" > "$ROOT/sw3-$tag.txt" 2>&1 ;;
+    db2|db2L)
+      local out="$ROOT/$kind-$tag"
+      "$MPSFLOW" input/dambreak/column-2d.xml "${args[@]}" --set "Output/Directory=$out" \
+        --set "Output/Progress Interval=600" > "$out.log" 2>&1
+      { tail -n 1 "$out.log"; /usr/bin/python3 scripts/surge_front.py "$out" 2>&1 | tail -n 1; } > "$ROOT/$kind-$tag.txt" ;;
+    ex3)
+      local out="$ROOT/ex3-$tag"
+      "$MPSFLOW" input/hydrostatic/excited-tank-3d.xml "${args[@]}" --set "Time/End Time=0.245" \
+        --set "Output/Snapshot Interval=0" --set "Output/Directory=$out" > "$out.log" 2>&1
+      { tail -n 1 "$out.log"; /usr/bin/python3 scripts/check_hydrostatic.py "$out" --until 0.245 --no-plot 2>&1 | tail -n 1; } \
+        > "$ROOT/ex3-$tag.txt" ;;
+  esac
+  echo "done: $kind $name"
+}
+export -f one
+export ROOT MPSFLOW
+if [ "${1:-}" != --report ]; then
+  printf '%s\n' "${jobs[@]}" | xargs -P 2 -I{} bash -c 'one "$@"' _ {}
+fi
+/usr/bin/python3 - "$ROOT" "${jobs[@]}" <<'PY' | tee "$ROOT/table.md"
+import re, sys
+root, jobs = sys.argv[1], sys.argv[2:]
+def tag(n): return n.translate(str.maketrans(" +()", "_p__"))
+rows = {"sw2": [], "sw3": [], "db": [], "ex3": []}
+for j in jobs:
+    kind, name, _ = j.split("|", 2)
+    try:
+        text = open("%s/%s-%s.txt" % (root, kind, tag(name))).read()
+    except OSError:
+        continue
+    if kind in ("sw2", "sw3"):
+        m = re.search(r"(completed|failed) t=([0-9.e+-]+) fluid (\d+)->(\d+)\s+p_err ([0-9.]+) speed_rms ([0-9.e+-]+)", text)
+        if m:
+            st, t, f0, f1, pe, sp = m.groups()
+            ok = st == "completed"
+            rows[kind].append("| %s | %s | %s | %s | %s |" % (name, ("reached %s s" % t) if ok else ("**blew up at %s s**" % t),
+                              "%d" % (int(f0) - int(f1)), ("%.2f %%" % (100 * float(sp))) if ok else "-",
+                              ("%.1f %%" % (100 * float(pe))) if ok else "-"))
+    elif kind.startswith("db"):
+        first = text.splitlines()[0] if text else ""
+        m = re.search(r"completed \d+ steps to t = ([0-9.]+)", first)
+        b = re.search(r"blow-up at step \d+ \(t = ([0-9.e+-]+) s\)", first)
+        f = re.search(r"far wall at T = ([0-9.]+|never); largest relative error up to the wall: ([0-9.]+)", text)
+        size = "a = 0.292 m" if kind == "db2L" else "a = 0.146 m"
+        rows["db"].append("| %s | %s | %s | %s |" % (name, size, ("reached %s s" % m.group(1)) if m else
+                          ("**blew up at %s s**" % (b.group(1) if b else "?")), ("%.1f %%" % (100 * float(f.group(2)))) if f and m else
+                          (("%.1f %% (to the blow-up)" % (100 * float(f.group(2)))) if f else "-")))
+    else:
+        m = re.search(r"= ([0-9.]+)\s*$", text.strip())
+        done = "completed" in text
+        rows["ex3"].append("| %s | %s | %s |" % (name, "reached 0.245 s" if done else "**stopped early**",
+                           m.group(1) if m else "-"))
+print("Still water, 2D, to t = 10 s (default = CMPS-HS-HL, re = 1.45 d0, collisions)\n")
+print("| variant | run | fluid lost | RMS speed / sqrt(g h) | RMS p error / (rho g h) |\n|---|---|---|---|---|")
+print("\n".join(rows["sw2"]))
+print("\nStill water, 3D, to t = 2 s\n")
+print("| variant | run | fluid lost | RMS speed / sqrt(g h) | RMS p error / (rho g h) |\n|---|---|---|---|---|")
+print("\n".join(rows["sw3"]))
+print("\n2D dam break to t sqrt(g/a) = 10\n")
+print("| variant | column | run | largest front error vs Martin & Moyce up to the wall |\n|---|---|---|---|")
+print("\n".join(rows["db"]))
+print("\nExcited tank, 3D, regular start, to t = 0.245 s\n")
+print("| variant | run | RMS error at A / (rho g h_A) |\n|---|---|---|")
+print("\n".join(rows["ex3"]))
+PY
