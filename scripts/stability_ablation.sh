@@ -7,7 +7,9 @@
 #   the excited tank, 3D, to 0.245 s: RMS error at A (scripts/check_hydrostatic.py).
 # Two runs at a time, one thread each (about 15 minutes on the project's 2-core machine). Writes
 # out/ablation/table.md (the tables of doc/validation.md) and the runs under out/still-water, out/ablation.
-#   bash scripts/stability_ablation.sh
+#   bash scripts/stability_ablation.sh                 # every run, then the tables
+#   bash scripts/stability_ablation.sh --only REGEX    # the runs whose "kind|name" matches, then the tables
+#   bash scripts/stability_ablation.sh --report        # the tables from the runs already made
 set -uo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$here"
@@ -22,6 +24,7 @@ gc='Scheme/Gradient Correction=true'
 ds='Scheme/Dynamic Stabilization/Enabled=true'
 ecs='Scheme/Error Compensating Source=true'
 col='Scheme/Collision/Enabled=true'
+shift_='Scheme/Particle Shifting/Enabled=true'
 irr='Scene/Perturbation/Enabled=true'
 # kind|name|options (options separated by ';', each "--flag value")
 jobs=(
@@ -45,6 +48,8 @@ jobs=(
   "sw2|default-irregular|--set $irr"
   "sw2|default+DS|--set $ds"
   "sw2|default+ECS|--set $ecs"
+  "sw2|default+shifting|--set $shift_"
+  "sw2|mps-hs-hl+shifting|--scheme $S/mps-hs-hl.xml;--set $shift_"
   "sw3|mps-hs-hl|--scheme $S/mps-hs-hl.xml"
   "sw3|cmps-hs-hl|--scheme $S/cmps-hs-hl.xml"
   "sw3|default|"
@@ -54,6 +59,8 @@ jobs=(
   "db2|cmps-hs-hl+collision|--set Scheme/Dynamic Stabilization/Enabled=false;--set $col"
   "db2|cmps-hs-hl+DS (default)|"
   "db2|cmps-hs-hl+DS+collision|--set $col"
+  "db2|cmps-hs-hl+shifting|--set Scheme/Dynamic Stabilization/Enabled=false;--set $shift_"
+  "db2|cmps-hs-hl+DS+shifting|--set $shift_"
   "db2|cmps-hs+DS|--scheme $S/cmps-hs.xml"
   "db2|mps-hs-hl+DS|--scheme $S/mps-hs-hl.xml"
   "db2|mps-hs-hl+collision|--scheme $S/mps-hs-hl.xml;--set Scheme/Dynamic Stabilization/Enabled=false;--set $col"
@@ -93,7 +100,9 @@ one() {
 }
 export -f one
 export ROOT MPSFLOW
-if [ "${1:-}" != --report ]; then
+if [ "${1:-}" = --only ]; then
+  printf '%s\n' "${jobs[@]}" | grep -E -- "${2:?--only needs a pattern}" | xargs -P 2 -I{} bash -c 'one "$@"' _ {}
+elif [ "${1:-}" != --report ]; then
   printf '%s\n' "${jobs[@]}" | xargs -P 2 -I{} bash -c 'one "$@"' _ {}
 fi
 /usr/bin/python3 - "$ROOT" "${jobs[@]}" <<'PY' | tee "$ROOT/table.md"

@@ -3,6 +3,7 @@
 /// - each Laplacian on constant, linear and quadratic fields;
 /// - each gradient on a linear field; GC exact for linear fields on disordered positions, with its fallback;
 /// - Dn/Dt of a uniform expansion against -n0 div u;
+/// - particle shifting: at rest on a lattice, back from a crowded side, tangential on the surface, Taylor-exact;
 /// - ECS: its two terms on compressed and uncompressed particles;
 /// - DS: the separation it restores, momentum conservation, pairs beyond its distance untouched;
 /// - the HS source the step calls (hs_source) against expanding, quadratic and solenoidal velocity fields;
@@ -484,6 +485,82 @@ void error_compensating_source() {
   test::check_near(out(2), 0.0, 1e-12, dim + " ECS adds nothing where Dn/Dt = 0");
 }
 
+/// Particle shifting on a lattice with a linear velocity field u = U0 + G x: interior particles of the lattice
+/// do not move (gradC = 0); a particle pushed 0.2 d0 toward a neighbour moves back (away from the crowded side);
+/// a top-layer particle (free surface, gradC normal to it) keeps only the tangential part, here none; and the
+/// shifted particle's velocity is the linear field at its new position (the corrected Taylor step is exact).
+template <int D>
+void particle_shifting() {
+  const double d0 = 0.1, dt = 1e-3;
+  const std::string dim = std::to_string(D) + "D";
+  Lattice<D> L = make_lattice<D>(5, d0);
+  const int n = L.ps.size();
+  auto hx = Kokkos::create_mirror_view(L.ps.x);
+  Kokkos::deep_copy(hx, L.ps.x);
+  int moved = -1, top = -1;
+  for (int i = 0; i < n; ++i) {
+    bool at_origin = true, mid = true;
+    for (int k = 0; k < D; ++k) at_origin = at_origin && std::abs(hx(i, k) - (k == 0 ? d0 : 0.0)) < 1e-9;
+    for (int k = 0; k + 1 < D; ++k) mid = mid && std::abs(hx(i, k)) < 1e-9;
+    if (at_origin) moved = i;
+    if (mid && std::abs(hx(i, D - 1) - 5 * d0) < 1e-9) top = i;
+  }
+  hx(moved, 0) -= 0.2 * d0;  // toward the centre particle: crowded on its -x side
+  Kokkos::deep_copy(L.ps.x, hx);
+  const double U0[3] = {1.0, -0.5, 0.3}, G[3][3] = {{0.4, -0.2, 0.1}, {0.3, 0.5, -0.6}, {-0.1, 0.2, 0.7}};
+  auto field = [&](const double* x, double* u) {
+    for (int k = 0; k < D; ++k) {
+      u[k] = U0[k];
+      for (int l = 0; l < D; ++l) u[k] += G[k][l] * x[l];
+    }
+  };
+  auto hu = Kokkos::create_mirror_view(L.ps.u);
+  for (int i = 0; i < n; ++i) {
+    double xi[3] = {0, 0, 0}, ui[3];
+    for (int k = 0; k < D; ++k) xi[k] = hx(i, k);
+    field(xi, ui);
+    for (int k = 0; k < D; ++k) hu(i, k) = ui[k];
+  }
+  Kokkos::deep_copy(L.ps.u, hu);
+  std::vector<double> x0(n * D);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < D; ++k) x0[i * D + k] = hx(i, k);
+  NeighborSearch<D> search;
+  const NeighborList nl = search.build(L.ps, 2.1 * d0);
+  Operators<D> ops(scheme_for<D>(LaplacianModel::HL, GradientModel::CMPS, d0), d0);
+  ops.number_density(L.ps, nl, L.ps.n);
+  const double surface_n = 0.97 * ops.constants().n0_number_density;
+  ops.shift(L.ps, nl, 1.0, 0.1 * d0, dt, surface_n);
+  auto x1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.ps.x);
+  auto u1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.ps.u);
+  double still = 0.0;
+  int checked = 0;
+  for (int i = 0; i < n; ++i) {
+    bool far = true;  // full support and not next to the moved particle
+    for (int k = 0; k < D; ++k) far = far && std::abs(x0[i * D + k]) < 2.5 * d0;
+    double dist2 = 0.0;
+    for (int k = 0; k < D; ++k) dist2 += (x0[i * D + k] - x0[moved * D + k]) * (x0[i * D + k] - x0[moved * D + k]);
+    if (!far || dist2 < (2.4 * d0) * (2.4 * d0)) continue;
+    for (int k = 0; k < D; ++k) still = std::max(still, std::abs(x1(i, k) - x0[i * D + k]));
+    ++checked;
+  }
+  const double back = x1(moved, 0) - x0[moved * D];
+  double top_shift = 0.0;
+  for (int k = 0; k < D; ++k) top_shift = std::max(top_shift, std::abs(x1(top, k) - x0[top * D + k]));
+  double xm[3] = {0, 0, 0}, um[3];
+  for (int k = 0; k < D; ++k) xm[k] = x1(moved, k);
+  field(xm, um);
+  double taylor = 0.0;
+  for (int k = 0; k < D; ++k) taylor = std::max(taylor, std::abs(u1(moved, k) - um[k]));
+  std::cout << "  " << dim << " shifting: lattice particles moved by at most " << still << " m; the pushed particle by "
+            << back << " m in x; the top-layer particle by " << top_shift << " m; velocity error after the Taylor step "
+            << taylor << " m/s\n";
+  test::check(checked > 5 && still < 1e-15, dim + " shifting leaves particles of a full lattice in place");
+  test::check(back > 1e-6 && back <= 0.1 * d0 + 1e-15, dim + " shifting moves a crowded particle back, within the cap");
+  test::check(top_shift < 1e-15, dim + " shifting keeps only the tangential part on the free surface (none here)");
+  test::check(taylor < 1e-10, dim + " shifting's Taylor step carries a linear velocity field exactly");
+}
+
 template <int D>
 void cmps_momentum() {
   const double d0 = 0.1;
@@ -589,6 +666,8 @@ int main(int argc, char** argv) {
   dynamic_stabilization<3>();
   error_compensating_source<2>();
   error_compensating_source<3>();
+  particle_shifting<2>();
+  particle_shifting<3>();
   cmps_momentum<2>();
   cmps_momentum<3>();
   cmps_reference_on_the_surface<2>();

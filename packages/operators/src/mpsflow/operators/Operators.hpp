@@ -357,6 +357,92 @@ class Operators {
     });
   }
 
+  /// Particle shifting (Lind et al. 2012, with Skillen et al. 2013's velocity-scaled coefficient; doc/theory.md):
+  /// fluid particle i moves by dr_i = -A re |u_i| dt gradC_i, gradC_i = (d/n0) sum_j r_ij / r^2 w over neighbours
+  /// of every kind within the gradient radius (it points to the crowded side; 0 on a full lattice), capped at
+  /// `max_shift`. On the free surface (n* < surface_n) only the part tangent to the surface is kept (the normal
+  /// from the fluid neighbours alone: walls would tilt it toward themselves), so the surface is not pushed
+  /// outward. The velocity is carried to the new position by a
+  /// first-order Taylor step u_i += (grad u)_i dr_i, grad u from fluid neighbours with the gradient correction
+  /// (exact for a linear velocity field). Returns the largest shift.
+  double shift(ParticleSet<D>& ps, const NeighborList& nl, double coefficient, double max_shift, double dt,
+               double surface_n) const {
+    const auto x = ps.x;
+    const auto u = ps.u;
+    const auto kind = ps.kind;
+    const auto nd = ps.n;
+    const auto off = nl.offsets;
+    const auto nb = nl.neighbors;
+    const double re = scheme_.re_gradient;
+    const double scale = double(D) / c_.n0_gradient;
+    const double max_condition = scheme_.gc_max_condition;  // velocity-gradient correction and its fallback
+    View<double* [D]> dr("mpsflow::Operators::shift_dr", ps.size());
+    View<double* [D]> du("mpsflow::Operators::shift_du", ps.size());
+    Kokkos::parallel_for("mpsflow::Operators::shift", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
+      if (kind(i) != kind_id(Kind::Fluid)) return;
+      double gc[3] = {0, 0, 0}, gf[3] = {0, 0, 0}, gu[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+      double moment[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+      double speed2 = 0.0;
+      for (int k = 0; k < D; ++k) speed2 += u(i, k) * u(i, k);
+      for (int q = off(i); q < off(i + 1); ++q) {
+        const int j = nb(q);
+        const Vec<D> r = difference<D>(x, i, j);
+        const double r2 = dot(r, r);
+        const double w = kernel_w(Kokkos::Experimental::sqrt(r2), re);
+        if (w == 0.0) continue;
+        for (int k = 0; k < D; ++k) gc[k] += scale * r[k] / r2 * w;
+        if (kind(j) != kind_id(Kind::Fluid)) continue;
+        for (int k = 0; k < D; ++k) gf[k] += r[k] / r2 * w;
+        for (int k = 0; k < D; ++k)
+          for (int l = 0; l < D; ++l) {
+            gu[k][l] += scale * (u(j, k) - u(i, k)) * r[l] / r2 * w;  // d u_k / d x_l
+            moment[k][l] += scale * r[k] * r[l] / r2 * w;
+          }
+      }
+      double d[3] = {0, 0, 0};
+      const double a = coefficient * re * Kokkos::Experimental::sqrt(speed2) * dt;
+      for (int k = 0; k < D; ++k) d[k] = -a * gc[k];
+      if (nd(i) < surface_n) {  // free surface: keep the part tangent to the fluid's own surface
+        double g2 = 0.0, dn = 0.0;
+        for (int k = 0; k < D; ++k) g2 += gf[k] * gf[k];
+        if (g2 > 0.0) {
+          for (int k = 0; k < D; ++k) dn += d[k] * gf[k];
+          for (int k = 0; k < D; ++k) d[k] -= dn * gf[k] / g2;
+        }
+      }
+      double len2 = 0.0;
+      for (int k = 0; k < D; ++k) len2 += d[k] * d[k];
+      if (len2 > max_shift * max_shift) {
+        const double f = max_shift / Kokkos::Experimental::sqrt(len2);
+        for (int k = 0; k < D; ++k) d[k] *= f;
+      }
+      for (int k = 0; k < D; ++k) {
+        double row[3] = {gu[k][0], gu[k][1], gu[k][2]};  // grad of u_k, corrected: C^-1 row
+        apply_inverse_moment<D>(moment, row, max_condition);
+        double s = 0.0;
+        for (int l = 0; l < D; ++l) s += row[l] * d[l];
+        du(i, k) = s;
+        dr(i, k) = d[k];
+      }
+    });
+    auto xw = ps.x;
+    auto uw = ps.u;
+    double largest = 0.0;
+    Kokkos::parallel_reduce(
+        "mpsflow::Operators::shift_apply", RangePolicy(0, ps.size()),
+        KOKKOS_LAMBDA(const int i, double& m) {
+          double l2 = 0.0;
+          for (int k = 0; k < D; ++k) {
+            xw(i, k) += dr(i, k);
+            uw(i, k) += du(i, k);
+            l2 += dr(i, k) * dr(i, k);
+          }
+          m = l2 > m ? l2 : m;
+        },
+        Kokkos::Max<double>(largest));
+    return Kokkos::Experimental::sqrt(largest);
+  }
+
   /// pmin_i = min of p over i and its neighbours in mask (within the gradient radius).
   void pressure_minimum(const ParticleSet<D>& ps, const View<double*>& p, const NeighborList& nl, KindMask mask,
                         View<double*> pmin) const {

@@ -121,6 +121,13 @@ RCP<const ParameterList> Scheme::getValidParameters() {
                                      "(momentum-conserving; doc/theory.md)");
   ds.set("Enabled", false, "apply it after the pressure correction (and after collisions)");
   ds.set("Distance re/d0", 0.8, "d_DS in d0: only pairs closer than this are touched", range(0.05, 1.0));
+  ParameterList& sh = valid->sublist("Particle Shifting", false,
+                                     "Lind et al. 2012 with Skillen et al. 2013's coefficient: dr = -A re |u| dt gradC, "
+                                     "tangential only on the free surface, velocity carried by a Taylor step "
+                                     "(doc/theory.md)");
+  sh.set("Enabled", false, "shift fluid particles at the end of each step");
+  sh.set("Coefficient", 1.0, "A of dr = -A re |u| dt gradC", range(0.0, 10.0));
+  sh.set("Maximum Shift re/d0", 0.1, "cap of one step's shift, in d0", range(0.0, 0.5));
   ParameterList& visc = valid->sublist("Viscosity", false, "Viscous term nu lap u (off in the paper's verifications)");
   visc.set("Enabled", false, "add nu lap u to the explicit step");
   visc.set("Kinematic Viscosity", 1.0e-6, "nu [m^2/s]", range(0.0, 1.0));
@@ -155,6 +162,9 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.restitution = list.sublist("Collision").get<double>("Restitution");
   s.stabilization = list.sublist("Dynamic Stabilization").get<bool>("Enabled");
   s.stabilization_distance = list.sublist("Dynamic Stabilization").get<double>("Distance re/d0") * d0;
+  s.shifting = list.sublist("Particle Shifting").get<bool>("Enabled");
+  s.shifting_coefficient = list.sublist("Particle Shifting").get<double>("Coefficient");
+  s.shifting_max = list.sublist("Particle Shifting").get<double>("Maximum Shift re/d0") * d0;
   s.viscosity = list.sublist("Viscosity").get<bool>("Enabled");
   s.nu = list.sublist("Viscosity").get<double>("Kinematic Viscosity");
   return s;

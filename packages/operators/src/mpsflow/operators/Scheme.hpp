@@ -38,6 +38,9 @@ struct Scheme {
   double restitution = 0.2;
   bool stabilization = false;            ///< DS: pairs closer than stabilization_distance are pushed back to it
   double stabilization_distance = 0.0;   ///< d_DS [m]
+  bool shifting = false;           ///< particle shifting after the correction (and collisions, DS)
+  double shifting_coefficient = 1.0;  ///< A of dr = -A re |u| dt gradC
+  double shifting_max = 0.0;       ///< cap of one shift [m]
   bool viscosity = false;
   double nu = 0.0;  ///< kinematic viscosity [m^2/s]
 

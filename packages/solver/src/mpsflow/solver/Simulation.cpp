@@ -342,6 +342,8 @@ void Simulation<D>::Impl::advance(double dt) {
   if (scheme.collision)
     ops->collide(ps, nl, scheme.collision_distance, scheme.collision_wall_distance, scheme.restitution, dt);
   if (scheme.stabilization) ops->stabilize(ps, nl, scheme.stabilization_distance, dt);
+  if (scheme.shifting)
+    ops->shift(ps, nl, scheme.shifting_coefficient, scheme.shifting_max, dt, scheme.beta * c.n0_number_density);
   timers.charge(Component::Operators);
   t = t_next;
   ++step;
