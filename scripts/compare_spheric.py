@@ -15,8 +15,9 @@ incompressible particle method are much shorter than the sensors resolve. Fronts
 height above 2 cm; the simulation's first height of at least one particle layer (d0, from parameters.xml).
 
 --check-coarse asserts the coarse-case windows of the ctest (exit 1 on a miss): first-impact arrival at P1
-within 0.35-0.50 s, smoothed P1 peak within 5-60 kPa (a sanity band: the coarse run overshoots the
-measured 11.2 kPa about fourfold, see doc/validation.md), the P1 pressure impulse (integral of p over
+within --p1-arrival-window (default 0.35-0.50 s), smoothed P1 peak within --p1-peak-band (default 5-60 kPa; the
+ctest passes each scheme's band from its ensemble of perturbed starts, scripts/spheric_ensemble.sh,
+doc/validation.md), the P1 pressure impulse (integral of p over
 0.35-1.0 s) within 40 % of the measured 2884 Pa s, fronts at H3 and H2 (drawing names) in this order,
 each within 0.10 s of the measured arrival (H1, behind the box, is wetted only at 0.92 s, near the end of the
 coarse run, and is reported, not asserted), and at least half of the first step's PPE unknowns still in the
@@ -147,16 +148,16 @@ def plot(outdir, runs, labels, exp, until):
         plt.close(fig)
 
 
-def check_coarse(sim, exp):
+def check_coarse(sim, exp, peak_band=(5000.0, 60000.0), arrival_window=(0.35, 0.50)):
     ok = True
     t1 = first_above(sim["time"], sim["P1"], 1000.0)
     peak = np.nanmax(sim["P1_smooth"][sim["time"] <= 1.0])
     imp, imp_e = impulse(sim["time"], sim["P1"]), impulse(exp["time"], exp["P1"])
-    msgs = ["P1 first impact %.3f s (window 0.35-0.50 s, measured 0.394)" % t1,
-            "P1 smoothed peak %.0f Pa (band 5000-60000 Pa, measured 11239)" % peak,
+    msgs = ["P1 first impact %.3f s (window %.3f-%.3f s, measured 0.394)" % ((t1,) + tuple(arrival_window)),
+            "P1 smoothed peak %.0f Pa (band %.0f-%.0f Pa, measured 11239)" % ((peak,) + tuple(peak_band)),
             "P1 impulse 0.35-1.0 s %.0f Pa s (measured %.0f, within 40 %%)" % (imp, imp_e)]
-    ok &= 0.35 <= t1 <= 0.50
-    ok &= 5000.0 <= peak <= 60000.0
+    ok &= arrival_window[0] <= t1 <= arrival_window[1]
+    ok &= peak_band[0] <= peak <= peak_band[1]
     ok &= abs(imp - imp_e) <= 0.4 * imp_e
     arrivals = []
     for name in ["H3", "H2"]:
@@ -183,6 +184,10 @@ def main():
     ap.add_argument("--until", type=float, default=2.0)
     ap.add_argument("--data", default=DATA)
     ap.add_argument("--check-coarse", action="store_true")
+    ap.add_argument("--p1-peak-band", type=float, nargs=2, default=(5000.0, 60000.0),
+                    help="--check-coarse: the smoothed P1 peak's band [Pa] (a scheme's ensemble band: doc/validation.md)")
+    ap.add_argument("--p1-arrival-window", type=float, nargs=2, default=(0.35, 0.50),
+                    help="--check-coarse: the P1 first-impact window [s]")
     args = ap.parse_args()
     exp = experiment(args.data)
     runs = [run_series(r) for r in args.runs]
@@ -192,7 +197,7 @@ def main():
     for sim, label in zip(runs, labels):
         print(table(label, sim, exp, args.until))
     if args.check_coarse:
-        return 0 if check_coarse(runs[0], exp) else 1
+        return 0 if check_coarse(runs[0], exp, args.p1_peak_band, args.p1_arrival_window) else 1
     return 0
 
 

@@ -141,19 +141,26 @@ mpsflow_case_test(NAME excited_tank_2d_mps_hs_hl_regular LABELS verification
   CHECK "scripts/check_hydrostatic.py out/excited_tank_2d_mps_hs_hl_regular --until 0.245 --max-rms 0.10")
 
 # ---------------------------------------------------------------- verification: SPHERIC Test 2, coarse
+# The P1 windows are each scheme's, from an ensemble of five seeded perturbed starts
+# (bash scripts/spheric_ensemble.sh SCHEME 5 coarse --set Scheme/Collision/Enabled=true; doc/validation.md):
+# smoothed peak from the ensemble's minimum minus one standard deviation to its maximum plus one (CMPS-HS-HL
+# 16.5-34.8 kPa, std 8.9 -> 7.5-43.7 kPa; MPS-HS-HL 26.5-49.1, std 8.8 -> 17.7-57.9), first impact over the
+# ensemble's range widened by three standard deviations (CMPS-HS-HL 0.434-0.439 s, std 0.002 -> 0.428-0.445;
+# MPS-HS-HL 0.438-0.449, std 0.005 -> 0.424-0.463). The standard MPS (no HS, no HL) gives 59.5 kPa and fails
+# the MPS-HS-HL band (and the impulse); CMPS with the minimum reference arrives at 0.408 s and fails both windows.
 # d0 = 0.04 m to t = 1.0 s (about 25 s here), standard gradient + HS + HL with the collision model. The run
 # itself fails on a blow-up (NaN, a particle through a wall, a PPE that does not converge); the check holds
 # the windows that scripts/compare_spheric.py --check-coarse states.
 mpsflow_case_test(NAME spheric_test2_coarse LABELS verification
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
        --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true
-  CHECK "scripts/compare_spheric.py out/spheric_test2_coarse out/spheric_test2_coarse --until 1.0 --check-coarse")
+  CHECK "scripts/compare_spheric.py out/spheric_test2_coarse out/spheric_test2_coarse --until 1.0 --check-coarse --p1-peak-band 17700 57900 --p1-arrival-window 0.424 0.463")
 # The paper's scheme, CMPS-HS-HL, on the same windows (about 25 s). With the earlier CMPS reference (the lowest
 # pressure, --set "Scheme/CMPS Reference=minimum") the fluid dispersed: 9,000 PPE unknowns fell to 42 by 0.85 s.
 mpsflow_case_test(NAME spheric_test2_coarse_cmps_hs_hl LABELS verification
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
        --scheme ${schemes}/cmps-hs-hl.xml --set Scheme/Collision/Enabled=true
-  CHECK "scripts/compare_spheric.py out/spheric_test2_coarse_cmps_hs_hl out/spheric_test2_coarse_cmps_hs_hl --until 1.0 --check-coarse")
+  CHECK "scripts/compare_spheric.py out/spheric_test2_coarse_cmps_hs_hl out/spheric_test2_coarse_cmps_hs_hl --until 1.0 --check-coarse --p1-peak-band 7500 43700 --p1-arrival-window 0.428 0.445")
 
 # The benchmark harness, on a matrix small enough for ctest: it must score the runs against the finest one (the
 # reference against itself: 0) and produce its CSV (no wall time asserted).
