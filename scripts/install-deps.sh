@@ -102,7 +102,7 @@ else
   say "configuring Trilinos (log: $BUILD/configure.log)"
   (cd "$BUILD" && cmake "$SRC_DIR" -DCMAKE_INSTALL_PREFIX="$PREFIX" "${CMAKE_OPTS[@]}" > configure.log 2>&1) \
     || fail_with_log "Trilinos configure" "$BUILD/configure.log"
-  say "building Trilinos with make -j$JOBS (about 19 min on 2 cores, measured; log: $BUILD/build.log)"
+  say "building Trilinos with make -j$JOBS (19-28 min on 2 cores, measured; log: $BUILD/build.log)"
   start=$(date +%s)
   (cd "$BUILD" && make -j"$JOBS" > build.log 2>&1) || fail_with_log "Trilinos build" "$BUILD/build.log"
   (cd "$BUILD" && make install > install.log 2>&1) || fail_with_log "Trilinos install" "$BUILD/install.log"

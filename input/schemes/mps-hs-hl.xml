@@ -1,5 +1,6 @@
 <!-- Scheme overlay: the standard (Koshizuka-Oka) pressure gradient with the HS source and the HL Laplacian.
-     Not one of the paper's schemes: the stable variant in our runs (doc/validation.md). -->
+     Not one of the paper's schemes. Not stable at rest: it gains energy in still water and blows up (2D tank
+     at 0.87 s, 3D at 0.45 s; doc/validation.md, section 3); kept for comparison. -->
 <ParameterList name="mpsflow">
   <ParameterList name="Scheme">
     <Parameter name="Gradient" type="string" value="standard"/>
