@@ -305,14 +305,7 @@ class Operators {
       }
       for (int k = 0; k < D; ++k) du(i, k) = acc[k];
     });
-    auto xw = ps.x;
-    auto uw = ps.u;
-    Kokkos::parallel_for("mpsflow::Operators::collide_apply", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
-      for (int k = 0; k < D; ++k) {
-        uw(i, k) += du(i, k);
-        xw(i, k) += dt * du(i, k);
-      }
-    });
+    apply_velocity_change(ps, du, dt);
   }
 
   /// Dynamic stabilisation (DS, after Tsuruta, Khayyer & Gotoh 2013; doc/theory.md): a fluid particle i closer
@@ -347,14 +340,7 @@ class Operators {
       }
       for (int k = 0; k < D; ++k) du(i, k) = acc[k];
     });
-    auto xw = ps.x;
-    auto uw = ps.u;
-    Kokkos::parallel_for("mpsflow::Operators::stabilize_apply", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
-      for (int k = 0; k < D; ++k) {
-        uw(i, k) += du(i, k);
-        xw(i, k) += dt * du(i, k);
-      }
-    });
+    apply_velocity_change(ps, du, dt);
   }
 
   /// Particle shifting (Lind et al. 2012, with Skillen et al. 2013's velocity-scaled coefficient; doc/theory.md):
@@ -547,6 +533,20 @@ class Operators {
   }
 
  private:
+  /// u += du and r += dt du for every particle: a velocity change applied after the pressure correction moves the
+  /// particle as if it had been in the corrected velocity (r^{n+1} = r^n + dt u^{n+1}).
+  static void apply_velocity_change(ParticleSet<D>& ps, const View<double* [D]>& du, double dt) {
+    auto x = ps.x;
+    auto u = ps.u;
+    Kokkos::parallel_for("mpsflow::Operators::apply_velocity_change", RangePolicy(0, ps.size()),
+                         KOKKOS_LAMBDA(const int i) {
+                           for (int k = 0; k < D; ++k) {
+                             u(i, k) += du(i, k);
+                             x(i, k) += dt * du(i, k);
+                           }
+                         });
+  }
+
   Scheme scheme_;
   double d0_;
   OperatorConstants c_;
