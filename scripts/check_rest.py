@@ -7,6 +7,8 @@ and the RMS and largest fluid speed divided by sqrt(g h); exits 1 when a toleran
 
   scripts/check_rest.py out/rest --max-rms 0.03 --max-rms-speed 0.02 --until 10 --no-loss
 
+It also prints where the top of the fluid is and how its density below the skin changed against the first
+snapshot and its mean number density below the skin over n0 (a fluid whose volume creeps), and the RMS speed and mean pressure error in layers of 3 d0.
 With --until T the run must have completed to t = T (summary.json); with --no-loss the last snapshot must hold
 every fluid particle of the start (none escaped, none removed). steps.csv's rms_speed column, when present,
 gives the largest RMS speed over the run as well.
@@ -41,16 +43,30 @@ def main():
     rho = float(prm["Fluid/Density"])
     h = array(prm["Scene/Water/Upper Corner"])[dim - 1]
     d0 = float(prm["Scene/Particle Spacing"])
-    last = sorted(glob.glob(args.run + "/snapshots/particles_*.h5"))[-1]
+    snapshots = sorted(glob.glob(args.run + "/snapshots/particles_*.h5"))
+    last = snapshots[-1]
     with h5py.File(last, "r") as f:
         t = float(f.attrs["time"])
         kind = f["kind"][:]
         x = f["position"][:]
         u = f["velocity"][:]
         p = f["pressure"][:]
+        nd = f["number_density"][:]
     fluid = kind == 0
     z = x[fluid, dim - 1]
     deep = z < h - args.skin * d0
+    # Volume: where the top of the fluid is against the first snapshot, and the mean number density below the
+    # skin against n0 of the lattice (the standard kernel w = re/r - 1 summed over the cubic lattice, as the
+    # solver's n0): a fluid whose volume creeps shows both.
+    with h5py.File(snapshots[0], "r") as f:
+        z_start = f["position"][:][f["kind"][:] == 0, dim - 1]
+    re = float(prm["Scheme/Number Density re/d0"])
+    m = int(math.ceil(re)) + 1
+    grid = np.array(np.meshgrid(*[np.arange(-m, m + 1)] * dim)).reshape(dim, -1).T
+    r = np.linalg.norm(grid, axis=1)
+    n0 = float(np.sum(np.where((r > 0) & (r < re), re / np.where(r > 0, r, 1) - 1, 0)))
+    print("fluid top z %.4f -> %.4f m; mean number density below the skin %.3f n0 (n0 = %.4f)"
+          % (z_start.max(), z.max(), nd[fluid][deep].mean() / n0, n0))
     err = (p[fluid][deep] - rho * g * (h - z[deep])) / (rho * g * h)
     rms = float(np.sqrt(np.mean(err ** 2)))
     worst = float(np.max(np.abs(err)))
@@ -59,6 +75,16 @@ def main():
     rms_speed = float(np.sqrt(np.mean(speeds ** 2)))
     print("%s at t = %.4g s: %d fluid particles below the skin; pressure error / (rho g h): RMS %.4f, max %.4f; "
           "speed / sqrt(g h): RMS %.2e, max %.2e" % (last, t, int(deep.sum()), rms, worst, rms_speed, speed))
+    # Where the motion is: RMS speed and mean pressure error in layers of 3 d0 from the floor.
+    floor = float(array(prm["Scene/Tank/Lower Corner"])[dim - 1])
+    zf, errs = x[fluid, dim - 1], (p[fluid] - rho * g * (h - x[fluid, dim - 1])) / (rho * g * h)
+    layers = []
+    for lo in np.arange(floor, zf.max() + 1e-12, 3 * d0):
+        m = (zf >= lo) & (zf < lo + 3 * d0)
+        if m.any():
+            layers.append("%.3f-%.3f m: %.2e / %+.3f" % (lo, lo + 3 * d0, np.sqrt(np.mean(speeds[m] ** 2)),
+                                                         float(np.mean(errs[m]))))
+    print("layers (RMS speed / sqrt(g h) / mean p error over rho g h): " + "; ".join(layers))
     ok = True
     with open(os.path.join(args.run, "summary.json")) as f:
         summary = json.load(f)

@@ -138,12 +138,11 @@ for j in jobs:
         done = "completed" in text
         rows["ex3"].append("| %s | %s | %s |" % (name, "reached 0.245 s" if done else "**stopped early**",
                            m.group(1) if m else "-"))
-print("Still water, 2D, to t = 10 s (default = CMPS-HS-HL, re = 1.45 d0, collisions)\n")
-print("| variant | run | fluid lost | RMS speed / sqrt(g h) | RMS p error / (rho g h) |\n|---|---|---|---|---|")
-print("\n".join(rows["sw2"]))
-print("\nStill water, 3D, to t = 2 s\n")
-print("| variant | run | fluid lost | RMS speed / sqrt(g h) | RMS p error / (rho g h) |\n|---|---|---|---|---|")
-print("\n".join(rows["sw3"]))
+for key, title in (("sw2", "Still water, 2D, to t = 10 s (default = CMPS-HS-HL, re = 1.45 d0, collisions)"),
+                   ("sw3", "Still water, 3D, to t = 2 s")):
+    print(("" if key == "sw2" else "\n") + title + "\n")
+    print("| variant | run | fluid lost | RMS speed / sqrt(g h) | RMS p error / (rho g h) |\n|---|---|---|---|---|")
+    print("\n".join(rows[key]))
 print("\n2D dam break to t sqrt(g/a) = 10\n")
 print("| variant | column | run | largest front error vs Martin & Moyce up to the wall |\n|---|---|---|---|")
 print("\n".join(rows["db"]))

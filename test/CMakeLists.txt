@@ -61,6 +61,11 @@ add_test(NAME input_set_slashed_name COMMAND mpsflow ${tank3} --set "Scheme/Grad
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_set_slashed_name PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
   PASS_REGULAR_EXPRESSION "Gradient re/d0.*7")
+# Entries valid alone that do nothing together stop the run too, naming both.
+add_test(NAME input_rejects_ecs_without_hs COMMAND mpsflow ${tank3} --set Scheme/Source=standard
+         "--set" "Scheme/Error Compensating Source=true" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(input_rejects_ecs_without_hs PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION "excited-tank-3d.xml.*Error Compensating Source.*Source = standard.*valid")
 add_test(NAME input_print_valid_params COMMAND mpsflow --print-valid-params WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_print_valid_params PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "Free Surface Beta.*Courant Number")
@@ -98,7 +103,7 @@ mpsflow_case_test(NAME still_water_3d_2s LABELS verification TIMEOUT 900
 
 # The 2D dam break (Koshizuka & Oka's column, a = 0.146 m, d0 = 4 mm) with its default CMPS-HS-HL + DS to
 # t sqrt(g/a) = 10 (1.21 s): no blow-up (the run fails on one), the front reaches the far wall. The front runs
-# ahead of Martin & Moyce by 12-19 % up to the wall (target 5 %, not met; doc/validation.md); asserted below 25 %.
+# ahead of Martin & Moyce by 13-19 % up to the wall (target 5 %, not met; doc/validation.md); asserted below 25 %.
 mpsflow_case_test(NAME dam_break_2d LABELS verification TIMEOUT 900
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/column-2d.xml
   CHECK "scripts/surge_front.py out/dam_break_2d --max-error 0.25")

@@ -2,6 +2,7 @@
 
 #include <Teuchos_StandardParameterEntryValidators.hpp>
 #include <algorithm>
+#include <stdexcept>
 
 namespace mpsflow {
 
@@ -134,8 +135,19 @@ RCP<const ParameterList> Scheme::getValidParameters() {
   return valid;
 }
 
+void Scheme::check_combinations(const ParameterList& list) {
+  if (list.get<bool>("Error Compensating Source") && list.get<std::string>("Source") != "HS")
+    throw std::invalid_argument("Scheme/Error Compensating Source = true adds to the HS source, but Scheme/Source = " +
+                                list.get<std::string>("Source") + "; valid: Source = HS, or Error Compensating Source = false");
+  if (list.get<std::string>("Gradient Correction Scope") != "all" && !list.get<bool>("Gradient Correction"))
+    throw std::invalid_argument("Scheme/Gradient Correction Scope = " + list.get<std::string>("Gradient Correction Scope") +
+                                " has no effect with Scheme/Gradient Correction = false; valid: enable Gradient "
+                                "Correction, or leave the scope at all");
+}
+
 Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   list.validateParametersAndSetDefaults(*getValidParameters());
+  check_combinations(list);
   Scheme s;
   s.gradient = Teuchos::getIntegralValue<GradientModel>(list, "Gradient");
   s.laplacian = Teuchos::getIntegralValue<LaplacianModel>(list, "Laplacian");

@@ -48,6 +48,9 @@ struct Scheme {
   std::string name() const;  ///< e.g. "CMPS-HS-HL"
 
   static Teuchos::RCP<const Teuchos::ParameterList> getValidParameters();
+  /// Entries that are valid alone but do nothing together (ECS without the HS source, a GC scope without GC)
+  /// throw std::invalid_argument naming both entries and what is valid.
+  static void check_combinations(const Teuchos::ParameterList& validated);
   /// Validates (setting defaults in place) and reads the sublist. d0 converts re/d0 into metres.
   static Scheme from_parameters(Teuchos::ParameterList& list, double d0);
 };

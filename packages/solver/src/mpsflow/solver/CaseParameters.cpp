@@ -105,6 +105,7 @@ void validate_case(ParameterList& params, const std::string& source) {
     validate_sublist(params, "Fluid", valid->sublist("Fluid"), 1000);
     SceneDescription::validate(params.sublist("Scene"));
     validate_sublist(params, "Scheme", valid->sublist("Scheme"), 1000);
+    Scheme::check_combinations(params.sublist("Scheme"));
     validate_sublist(params, "Time", valid->sublist("Time"), 1000);
     validate_sublist(params, "Neighbor Search", valid->sublist("Neighbor Search"), 1000);
     validate_sublist(params, "Output", valid->sublist("Output"), 1000);
