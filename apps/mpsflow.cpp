@@ -4,6 +4,7 @@
 #include <Kokkos_Core.hpp>
 #include <Teuchos_DefaultComm.hpp>
 #include <Teuchos_GlobalMPISession.hpp>
+#include <mpi.h>
 #include <Teuchos_XMLParameterListHelpers.hpp>
 #include <iostream>
 #include <string>
@@ -72,6 +73,20 @@ int main(int argc, char** argv) {
     mpsflow::validate_case(*params, source);
   } catch (const std::exception& e) {
     std::cerr << "mpsflow: " << e.what() << "\n";
+    return 2;
+  }
+
+  // The decomposition and the distributed PPE exist (packages/parallel, ctest -L mpi) but the step does not
+  // use them yet: refuse before any rank builds particles or creates an output file.
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (ranks > 1) {
+    int me = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &me);
+    if (me == 0)
+      std::cerr << "mpsflow: " << source << ": the time step runs on one MPI rank for now (started on " << ranks
+                << "); the domain decomposition is built and tested but not yet used by the step. Run one rank "
+                   "with OpenMP threads (OMP_NUM_THREADS).\n";
     return 2;
   }
 

@@ -63,6 +63,7 @@ CMAKE_OPTS=(
   -DTrilinos_ENABLE_TESTS=OFF -DTrilinos_ENABLE_EXAMPLES=OFF
   -DTrilinos_ENABLE_Kokkos=ON -DTrilinos_ENABLE_KokkosKernels=ON -DTrilinos_ENABLE_Teuchos=ON
   -DTrilinos_ENABLE_Tpetra=ON -DTrilinos_ENABLE_Belos=ON -DTrilinos_ENABLE_Ifpack2=ON
+  -DTrilinos_ENABLE_Zoltan2=ON -DTrilinos_ENABLE_Zoltan2Sphynx=OFF
   -DTrilinos_ENABLE_OpenMP=ON -DKokkos_ENABLE_OPENMP=ON -DKokkos_ENABLE_SERIAL=ON
   -DTpetra_INST_OPENMP=ON -DTpetra_INST_SERIAL=OFF
   -DTpetra_INST_INT_LONG_LONG=ON -DTpetra_INST_INT_INT=OFF -DTpetra_INST_DOUBLE=ON

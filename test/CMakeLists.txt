@@ -66,6 +66,13 @@ add_test(NAME input_rejects_ecs_without_hs COMMAND mpsflow ${tank3} --set Scheme
          "--set" "Scheme/Error Compensating Source=true" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_rejects_ecs_without_hs PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
   PASS_REGULAR_EXPRESSION "excited-tank-3d.xml.*Error Compensating Source.*Source = standard.*valid")
+# Two ranks: refused at once, by rank 0, before particles or output exist (the step is not distributed yet).
+add_test(NAME app_refuses_several_ranks
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --bind-to none $<TARGET_FILE:mpsflow>
+                 ${tank3} "--set" "Output/Directory=${CMAKE_BINARY_DIR}/out/two_ranks_refused"
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(app_refuses_several_ranks PROPERTIES LABELS "unit;mpi" ENVIRONMENT "${MPSFLOW_MPI_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION "excited-tank-3d.xml.*one MPI rank for now \\(started on 2\\)")
 add_test(NAME input_print_valid_params COMMAND mpsflow --print-valid-params WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_print_valid_params PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "Free Surface Beta.*Courant Number")

@@ -38,18 +38,20 @@ inline bool check_near(double value, double expected, double tol, const std::str
   return check(ok, what + ": " + str(value) + " vs " + str(expected) + " (tol " + str(tol) + ")");
 }
 
-/// MPI and Kokkos for the lifetime of a test; Kokkos gets 2 OpenMP threads.
+/// MPI and Kokkos for the lifetime of a test; Kokkos gets 2 OpenMP threads (1 per rank in MPI tests,
+/// which run several ranks on the 2 cores).
 class Session {
  public:
-  Session(int& argc, char**& argv) : mpi_(&argc, &argv, nullptr) {
+  Session(int& argc, char**& argv, int threads = 2) : mpi_(&argc, &argv, nullptr) {
     Kokkos::InitArguments args;
-    args.num_threads = 2;
+    args.num_threads = threads;
     Kokkos::initialize(args);
     const bool openmp = std::is_same<Kokkos::DefaultExecutionSpace, Kokkos::OpenMP>::value;
     std::cout << "Kokkos default execution space: " << Kokkos::DefaultExecutionSpace::name() << " with "
               << Kokkos::DefaultExecutionSpace::concurrency() << " threads\n";
     check(openmp, "the default execution space is Kokkos::OpenMP");
-    check(Kokkos::DefaultExecutionSpace::concurrency() == 2, "Kokkos runs 2 threads");
+    check(Kokkos::DefaultExecutionSpace::concurrency() == threads,
+          "Kokkos runs " + std::to_string(threads) + " thread" + (threads == 1 ? "" : "s"));
   }
   ~Session() { Kokkos::finalize(); }
   int result() const {

@@ -6,6 +6,7 @@
 #include <Tpetra_MultiVector.hpp>
 #include <Tpetra_Operator.hpp>
 #include <Tpetra_Vector.hpp>
+#include <vector>
 
 #include "mpsflow/core/KokkosTypes.hpp"
 
@@ -26,6 +27,9 @@ struct DeviceCsr {
   View<size_t*> row_ptr;
   View<LocalOrdinal*> col_ind;
   View<Scalar*> values;
+  /// Several ranks: the global id of every local column, this rank's rows first (contiguous, in rank
+  /// order), then the ghost unknowns. Empty on one rank, where columns are the rows.
+  std::vector<GlobalOrdinal> column_gids;
   LocalOrdinal num_rows() const { return row_ptr.extent(0) == 0 ? 0 : LocalOrdinal(row_ptr.extent(0) - 1); }
 };
 

@@ -97,16 +97,33 @@ std::string LinearSolver::description() const {
 LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>& b, View<double*> x) {
   Result res;
   const LocalOrdinal n = A.num_rows();
-  if (impl_->comm->getSize() != 1)
-    throw std::runtime_error("LinearSolver: several ranks need ghost columns, which are not implemented yet");
+  const bool distributed = impl_->comm->getSize() > 1;
+  if (distributed && A.column_gids.size() < size_t(n))
+    throw std::logic_error("LinearSolver: on several ranks the matrix needs the global id of every column "
+                           "(PressurePoisson::assemble with the ghosts' global rows)");
 
   Kokkos::Timer timer;
-  const GlobalOrdinal n_global = n;
-  auto map = rcp(new Map(n_global, 0, impl_->comm));
   using local_matrix = CrsMatrix::local_matrix_device_type;
-  local_matrix lcl("mpsflow::PPE", n, n, A.values.extent(0), A.values, A.row_ptr, A.col_ind);
-  RCP<CrsMatrix> matrix = rcp(new CrsMatrix(map, map, lcl));
-  if (!matrix->isFillComplete()) matrix->fillComplete();
+  RCP<const Map> map;
+  RCP<CrsMatrix> matrix;
+  if (!distributed) {
+    map = rcp(new Map(GlobalOrdinal(n), 0, impl_->comm));
+    local_matrix lcl("mpsflow::PPE", n, n, A.values.extent(0), A.values, A.row_ptr, A.col_ind);
+    matrix = rcp(new CrsMatrix(map, map, lcl));
+    if (!matrix->isFillComplete()) matrix->fillComplete();
+  } else {
+    // Rows: contiguous global ids in rank order (the assembly's offsets); columns: the rows, then the
+    // ghost unknowns. The constructor builds the Import that brings ghost values in for every apply.
+    const Tpetra::global_size_t invalid = Teuchos::OrdinalTraits<Tpetra::global_size_t>::invalid();
+    map = rcp(new Map(invalid, size_t(n), GlobalOrdinal(0), impl_->comm));
+    if (n > 0 && map->getMinGlobalIndex() != A.column_gids[0])
+      throw std::logic_error("LinearSolver: the rows' global ids are not this rank's contiguous block");
+    Teuchos::ArrayView<const GlobalOrdinal> gids(A.column_gids.data(), A.column_gids.size());
+    auto col_map = rcp(new Map(invalid, gids, GlobalOrdinal(0), impl_->comm));
+    local_matrix lcl("mpsflow::PPE", n, LocalOrdinal(A.column_gids.size()), A.values.extent(0), A.values,
+                     A.row_ptr, A.col_ind);
+    matrix = rcp(new CrsMatrix(lcl, map, col_map, map, map));
+  }
 
   auto B = rcp(new Vector(map, false));
   auto X = rcp(new Vector(map, false));

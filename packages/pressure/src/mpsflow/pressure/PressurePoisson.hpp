@@ -4,6 +4,9 @@
 /// numbering on device, detection of clusters with no Dirichlet particle, and assembly of A = -L as a
 /// device CSR (count, scan, fill, sort).
 #include <Kokkos_Core.hpp>
+#include <mpi.h>
+
+#include <stdexcept>
 
 #include "mpsflow/core/LinearAlgebraTypes.hpp"
 #include "mpsflow/core/ParticleSet.hpp"
@@ -121,30 +124,148 @@ class PressurePoisson {
     return pinned;
   }
 
+  /// Several ranks: the same pinning for clusters that cross rank boundaries, through the ghosts (whose
+  /// roles the caller has made their owners'). A cluster's label is the lowest global particle id in it and
+  /// it touches a Dirichlet particle if any of its particles does; both spread by local sweeps over the owned
+  /// particles, then a ghost refresh, until no rank changes anything. The particle whose id is its cluster's
+  /// label pins the cluster, on its owner. `refresh(v)` brings the owners' values of v to the ghosts
+  /// (collective); `comm` reduces. Returns the clusters pinned over all ranks; on one rank (no ghosts) it
+  /// pins the same particle as the one-rank form when ids follow the index order.
+  template <class Refresh>
+  static int pin_isolated_clusters_across_ranks(const ParticleSet<D>& ps, const NeighborList& nl,
+                                                const LaplacianCoefficient& a_of, View<int*> role, MPI_Comm comm,
+                                                const Refresh& refresh, int* rounds_out = nullptr) {
+    const Index n = ps.size(), owned = ps.num_owned;
+    View<double*> label("mpsflow::PPE::cluster_label_global", n);
+    View<double*> touch("mpsflow::PPE::cluster_touches_global", n);
+    const auto x = ps.x;
+    const auto id = ps.id;
+    const auto off = nl.offsets;
+    const auto nb = nl.neighbors;
+    const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
+    const double none = 1e300;
+    Kokkos::parallel_for("mpsflow::PPE::cluster_init_global", RangePolicy(0, owned), KOKKOS_LAMBDA(const int i) {
+      label(i) = role(i) == U ? double(id(i)) : none;
+      double t = 0.0;
+      if (role(i) == U)
+        for (int k = off(i); k < off(i + 1); ++k) {
+          const int j = nb(k);
+          const Vec<D> r = difference<D>(x, i, j);
+          if (role(j) == B && a_of(Kokkos::Experimental::sqrt(dot(r, r))) > 0.0) t = 1.0;
+        }
+      touch(i) = t;
+    });
+    refresh(label);
+    refresh(touch);
+    int rounds = 0;
+    for (;;) {
+      ++rounds;
+      int changed_here = 0;
+      for (int local = 1; local > 0;) {  // sweeps until this rank's owned particles settle
+        local = 0;
+        Kokkos::parallel_reduce(
+            "mpsflow::PPE::cluster_sweep_global", RangePolicy(0, owned),
+            KOKKOS_LAMBDA(const int i, int& c) {
+              if (role(i) != U) return;
+              double m = label(i), t = touch(i);
+              for (int k = off(i); k < off(i + 1); ++k) {
+                const int j = nb(k);
+                if (role(j) != U) continue;
+                const Vec<D> r = difference<D>(x, i, j);
+                if (a_of(Kokkos::Experimental::sqrt(dot(r, r))) <= 0.0) continue;
+                const double lj = Kokkos::atomic_fetch_add(&label(j), 0.0);
+                const double tj = Kokkos::atomic_fetch_add(&touch(j), 0.0);
+                if (lj < m) m = lj;
+                if (tj > t) t = tj;
+              }
+              if (m < label(i) || t > touch(i)) {
+                Kokkos::atomic_fetch_min(&label(i), m);
+                Kokkos::atomic_fetch_max(&touch(i), t);
+                ++c;
+              }
+            },
+            local);
+        changed_here += local;
+      }
+      refresh(label);
+      refresh(touch);
+      int changed = 0;
+      MPI_Allreduce(&changed_here, &changed, 1, MPI_INT, MPI_SUM, comm);
+      if (changed == 0) break;
+    }
+    int pinned = 0;
+    Kokkos::parallel_reduce(
+        "mpsflow::PPE::cluster_pin_global", RangePolicy(0, owned),
+        KOKKOS_LAMBDA(const int i, int& c) {
+          if (role(i) == U && label(i) == double(id(i)) && touch(i) == 0.0) {
+            role(i) = B;
+            ++c;
+          }
+        },
+        pinned);
+    int all = 0;
+    MPI_Allreduce(&pinned, &all, 1, MPI_INT, MPI_SUM, comm);
+    if (rounds_out) *rounds_out = rounds;
+    return all;
+  }
+
   /// Assembles A = -L over the unknowns (Dirichlet neighbours add to the diagonal only, excluded ones
   /// not at all), b as given per particle, and the initial guess from the particle pressure.
+  ///
+  /// Rows are the owned unknowns only. On several ranks, ghost unknowns (role Unknown among the ghosts,
+  /// whose roles the caller has made their owners') are columns after the owned ones, in ghost order;
+  /// `ghost_row_gid` gives each ghost's global row (its owner's `row_gid_offset` + local row) and the matrix
+  /// carries every column's global id (`DeviceCsr::column_gids`). On one rank both are left out.
   static PressureSystem assemble(const ParticleSet<D>& ps, const NeighborList& nl, const LaplacianCoefficient& a_of,
-                                 const View<int*>& role, const View<double*>& rhs) {
+                                 const View<int*>& role, const View<double*>& rhs,
+                                 const View<double*>& ghost_row_gid = View<double*>(),
+                                 GlobalOrdinal row_gid_offset = 0) {
     PressureSystem sys;
     const Index n = ps.size();
+    const Index owned = ps.num_owned;
     const int U = role_id(PressureRole::Unknown), X = role_id(PressureRole::Excluded);
     sys.row_of_particle = View<int*>("mpsflow::PPE::row_of_particle", n);
     auto row_of = sys.row_of_particle;
     int num_rows = 0, num_dirichlet = 0;
-    Kokkos::parallel_scan("mpsflow::PPE::number", RangePolicy(0, n),
+    // Owned unknowns number 0..m-1 (rows); ghost unknowns m, m+1, ... (columns only). row_of is the local
+    // column of every particle, -1 where it is none.
+    Kokkos::parallel_scan("mpsflow::PPE::number", RangePolicy(0, owned),
                           KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
                             if (final) row_of(i) = role(i) == U ? acc : -1;
                             if (role(i) == U) ++acc;
                           },
                           num_rows);
-    Kokkos::parallel_reduce("mpsflow::PPE::count_dirichlet", RangePolicy(0, n),
+    int num_ghost_cols = 0;
+    const int m = num_rows;
+    Kokkos::parallel_scan("mpsflow::PPE::number_ghosts", RangePolicy(owned, n),
+                          KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
+                            if (final) row_of(i) = role(i) == U ? m + acc : -1;
+                            if (role(i) == U) ++acc;
+                          },
+                          num_ghost_cols);
+    if (ps.num_ghost > 0) {
+      if (ghost_row_gid.extent(0) < size_t(n))
+        throw std::logic_error("PressurePoisson::assemble: ghosts need their global rows (ghost_row_gid)");
+      auto hrow = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sys.row_of_particle);
+      auto hgid = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ghost_row_gid);
+      auto hrole = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
+      sys.A.column_gids.resize(size_t(m) + num_ghost_cols);
+      for (int r = 0; r < m; ++r) sys.A.column_gids[r] = row_gid_offset + r;
+      for (Index i = owned; i < n; ++i)
+        if (hrole(i) == U) {
+          if (!(hgid(i) >= 0.0))
+            throw std::logic_error("PressurePoisson::assemble: a ghost unknown has no global row");
+          sys.A.column_gids[hrow(i)] = GlobalOrdinal(hgid(i));
+        }
+    }
+    Kokkos::parallel_reduce("mpsflow::PPE::count_dirichlet", RangePolicy(0, owned),
                             KOKKOS_LAMBDA(const int i, int& c) { c += role(i) == role_id(PressureRole::Dirichlet); },
                             num_dirichlet);
     sys.num_unknowns = num_rows;
     sys.num_dirichlet = num_dirichlet;
     sys.particle_of_row = View<int*>("mpsflow::PPE::particle_of_row", num_rows);
     auto particle_of = sys.particle_of_row;
-    Kokkos::parallel_for("mpsflow::PPE::invert_numbering", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+    Kokkos::parallel_for("mpsflow::PPE::invert_numbering", RangePolicy(0, owned), KOKKOS_LAMBDA(const int i) {
       if (row_of(i) >= 0) particle_of(row_of(i)) = i;
     });
 
