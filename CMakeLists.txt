@@ -12,7 +12,13 @@ endif()
 find_package(Trilinos 13.2 REQUIRED COMPONENTS Kokkos KokkosKernels Teuchos Tpetra Belos Ifpack2 Zoltan2)
 find_package(MPI REQUIRED COMPONENTS C CXX)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# Parallel HDF5 (Debian's OpenMPI flavour) writes one snapshot from every rank at once.
+set(HDF5_PREFER_PARALLEL TRUE)
 find_package(HDF5 REQUIRED COMPONENTS C)
+if(NOT HDF5_IS_PARALLEL)
+  message(FATAL_ERROR "mpsflow: the HDF5 found (${HDF5_C_LIBRARIES}) has no MPI-IO; install Debian's "
+                      "libhdf5-openmpi-dev (scripts/install-deps.sh does) and configure a fresh build directory")
+endif()
 
 # Refuse a Kokkos without the OpenMP backend (Debian's binary Trilinos is Serial only).
 set(_kokkos_config "")
@@ -42,7 +48,7 @@ target_link_libraries(mpsflow_trilinos INTERFACE ${Trilinos_LIBRARIES} ${Trilino
                       MPI::MPI_CXX OpenMP::OpenMP_CXX)
 add_library(mpsflow_hdf5 INTERFACE)
 target_include_directories(mpsflow_hdf5 SYSTEM INTERFACE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(mpsflow_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
+target_link_libraries(mpsflow_hdf5 INTERFACE ${HDF5_C_LIBRARIES} MPI::MPI_C)
 
 add_library(mpsflow_warnings INTERFACE)
 target_compile_options(mpsflow_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)

@@ -16,7 +16,7 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 
 # ---------------------------------------------------------------- Debian packages
-APT_PACKAGES=(build-essential cmake dpkg-dev openmpi-bin libopenmpi-dev libhdf5-dev hdf5-tools
+APT_PACKAGES=(build-essential cmake dpkg-dev openmpi-bin libopenmpi-dev libhdf5-dev libhdf5-openmpi-dev hdf5-tools
               libblas-dev liblapack-dev python3-numpy python3-matplotlib python3-h5py)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
@@ -103,7 +103,7 @@ else
   say "configuring Trilinos (log: $BUILD/configure.log)"
   (cd "$BUILD" && cmake "$SRC_DIR" -DCMAKE_INSTALL_PREFIX="$PREFIX" "${CMAKE_OPTS[@]}" > configure.log 2>&1) \
     || fail_with_log "Trilinos configure" "$BUILD/configure.log"
-  say "building Trilinos with make -j$JOBS (19-28 min on 2 cores, measured; log: $BUILD/build.log)"
+  say "building Trilinos with make -j$JOBS (about 30 min on 2 cores: 1784 s measured with Zoltan2; log: $BUILD/build.log)"
   start=$(date +%s)
   (cd "$BUILD" && make -j"$JOBS" > build.log 2>&1) || fail_with_log "Trilinos build" "$BUILD/build.log"
   (cd "$BUILD" && make install > install.log 2>&1) || fail_with_log "Trilinos install" "$BUILD/install.log"

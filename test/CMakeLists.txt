@@ -66,6 +66,24 @@ add_test(NAME input_rejects_ecs_without_hs COMMAND mpsflow ${tank3} --set Scheme
          "--set" "Scheme/Error Compensating Source=true" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_rejects_ecs_without_hs PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
   PASS_REGULAR_EXPRESSION "excited-tank-3d.xml.*Error Compensating Source.*Source = standard.*valid")
+# Geometry that would run silently wrong is refused before any output exists, naming the entry.
+foreach(case
+    "missing_scene|${CMAKE_SOURCE_DIR}/test/data/hostile/no-scene.xml|Dimension=2|no .Scene. sublist"
+    "negative_tank|${tank2}|Scene/Tank/Size={0.18,-0.1}|Scene/Tank/Size.* must be positive.*y = -0.1"
+    "inverted_water|${tank2}|Scene/Water/Upper Corner={0.18,-0.05}|Scene/Water.*Upper Corner must exceed Lower Corner"
+    "water_outside_tank|${tank2}|Scene/Water/Upper Corner={0.5,0.16}|Scene/Water.* lies outside the tank.*x: 0 to 0.5"
+    "no_fluid|${tank2}|Scene/Particle Spacing=1|Particle Spacing.* = 1 m is larger than .Scene/Water.*no fluid"
+    "probe_outside|${tank2}|Probes/A/Position={5.0,0.05}|Probes/A/Position.* lies outside the tank.*= 5 m")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 file)
+  list(GET parts 2 setting)
+  list(GET parts 3 expect)
+  add_test(NAME input_rejects_${name} COMMAND mpsflow ${file} "--set" "${setting}"
+           "--set" "Output/Directory=${CMAKE_BINARY_DIR}/out/rejected_${name}" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(input_rejects_${name} PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "${expect}")
+endforeach()
 # Two ranks: refused at once, by rank 0, before particles or output exist (the step is not distributed yet).
 add_test(NAME app_refuses_several_ranks
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --bind-to none $<TARGET_FILE:mpsflow>

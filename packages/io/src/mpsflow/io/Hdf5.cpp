@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -48,6 +49,75 @@ void write_hdf5(const std::string& path, const std::vector<Dataset>& sets, doubl
     H5Sclose(space);
   }
   check(H5Fclose(file), "close", path);
+}
+
+void write_hdf5_collective(const std::string& path, MPI_Comm comm, const std::vector<Dataset>& local_sets,
+                           double time, long long step) {
+#ifndef H5_HAVE_PARALLEL
+  (void)comm;
+  (void)local_sets;
+  (void)time;
+  (void)step;
+  throw std::runtime_error("HDF5: " + path + ": this HDF5 has no MPI-IO (install libhdf5-openmpi-dev and rebuild)");
+#else
+  // Sizes first (collective), so that every rank knows every dataset's shape and its own offset in it.
+  const size_t ns = local_sets.size();
+  std::vector<unsigned long long> local_rows(ns), total(ns), offset(ns, 0);
+  for (size_t k = 0; k < ns; ++k) {
+    const Dataset& d = local_sets[k];
+    const bool is_int = !d.ints.empty() || d.doubles.empty();
+    if ((is_int ? d.ints.size() : d.doubles.size()) != d.rows * d.cols)
+      throw std::logic_error("HDF5: dataset " + d.name + " has the wrong number of values");
+    local_rows[k] = d.rows;
+  }
+  MPI_Allreduce(local_rows.data(), total.data(), int(ns), MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
+  MPI_Exscan(local_rows.data(), offset.data(), int(ns), MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
+  int me = 0;
+  MPI_Comm_rank(comm, &me);
+  if (me == 0) std::fill(offset.begin(), offset.end(), 0ull);
+  // A dataset that holds integers on some rank holds integers on all: a rank with no rows cannot tell.
+  std::vector<int> local_int(ns), any_int(ns);
+  for (size_t k = 0; k < ns; ++k) local_int[k] = !local_sets[k].ints.empty();
+  MPI_Allreduce(local_int.data(), any_int.data(), int(ns), MPI_INT, MPI_MAX, comm);
+
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL);
+  hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
+  if (file < 0) throw std::runtime_error("HDF5: cannot create " + path);
+  write_scalar_attribute(file, "time", H5T_NATIVE_DOUBLE, &time, path);
+  write_scalar_attribute(file, "step", H5T_NATIVE_LLONG, &step, path);
+  hid_t dxpl = H5Pcreate(H5P_DATASET_XFER);
+  H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE);
+  for (size_t k = 0; k < ns; ++k) {
+    const Dataset& d = local_sets[k];
+    const int rank = d.cols == 1 ? 1 : 2;
+    hsize_t dims[2] = {total[k], d.cols};
+    hid_t fspace = H5Screate_simple(rank, dims, nullptr);
+    const bool is_int = any_int[k] != 0 || (d.doubles.empty() && total[k] == 0);
+    hid_t type = is_int ? H5T_NATIVE_LLONG : H5T_NATIVE_DOUBLE;
+    hid_t set = H5Dcreate2(file, d.name.c_str(), type, fspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (set < 0) throw std::runtime_error("HDF5: cannot create dataset " + d.name + " in " + path);
+    hsize_t start[2] = {offset[k], 0}, count[2] = {d.rows, d.cols};
+    hsize_t mdims[2] = {d.rows > 0 ? d.rows : 1, d.cols};
+    hid_t mspace = H5Screate_simple(rank, mdims, nullptr);
+    if (d.rows > 0) {
+      H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr);
+    } else {
+      H5Sselect_none(fspace);
+      H5Sselect_none(mspace);
+    }
+    const void* data = d.rows == 0 ? nullptr
+                       : is_int    ? static_cast<const void*>(d.ints.data())
+                                   : static_cast<const void*>(d.doubles.data());
+    if (total[k] > 0) check(H5Dwrite(set, type, mspace, fspace, dxpl, data), "collective write of " + d.name, path);
+    H5Sclose(mspace);
+    H5Dclose(set);
+    H5Sclose(fspace);
+  }
+  H5Pclose(dxpl);
+  check(H5Fclose(file), "close", path);
+#endif
 }
 
 std::vector<double> read_hdf5_doubles(const std::string& path, const std::string& name, size_t* rows, size_t* cols) {

@@ -1,5 +1,9 @@
 #include "mpsflow/scene/Scene.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
 #include <Teuchos_Array.hpp>
 #include <Teuchos_StandardParameterEntryValidators.hpp>
 #include <cmath>
@@ -130,6 +134,36 @@ SceneDescription SceneDescription::from_parameters(ParameterList& list, int dim)
   s.perturb_amplitude = pert.get<double>("Amplitude");
   s.perturb_seed = unsigned(pert.get<int>("Seed"));
   return s;
+}
+
+void SceneDescription::check_geometry(int dim) const {
+  const char* axis = "xyz";
+  auto fmt = [](double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  };
+  for (int k = 0; k < dim; ++k)
+    if (!(tank_size[k] > 0.0) || !std::isfinite(tank_size[k]))
+      throw std::invalid_argument(std::string("\"Scene/Tank/Size\" must be positive in every direction; ") + axis[k] +
+                                  " = " + fmt(tank_size[k]));
+  auto check_box = [&](const Block& b, const std::string& entry, bool needs_particles) {
+    for (int k = 0; k < dim; ++k) {
+      const double lo = b.lo[k], hi = b.hi[k], tlo = tank_lo[k], thi = tank_lo[k] + tank_size[k];
+      const double eps = 1e-9 * std::max(1.0, std::abs(thi));
+      if (!std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo))
+        throw std::invalid_argument("\"" + entry + "\": Upper Corner must exceed Lower Corner in every direction; " +
+                                    axis[k] + ": " + fmt(lo) + " to " + fmt(hi));
+      if (lo < tlo - eps || hi > thi + eps)
+        throw std::invalid_argument("\"" + entry + "\" lies outside the tank; " + axis[k] + ": " + fmt(lo) + " to " +
+                                    fmt(hi) + " m, the tank's inside " + fmt(tlo) + " to " + fmt(thi) + " m");
+      if (needs_particles && hi - lo < d0 * (1.0 - 1e-9))
+        throw std::invalid_argument("\"Scene/Particle Spacing\" = " + fmt(d0) + " m is larger than \"" + entry +
+                                    "\" (" + fmt(hi - lo) + " m in " + axis[k] + "): no fluid particle would be made");
+    }
+  };
+  for (const Block& w : water) check_box(w, "Scene/Water", true);
+  for (const Block& b : boxes) check_box(b, "Scene/Obstacles", false);
 }
 
 size_t HostParticles::count(Kind k) const {

@@ -42,6 +42,10 @@ struct SceneDescription {
   /// Validates the sublist and sets defaults; "Obstacles" holds sublists of any name, each a box.
   static void validate(Teuchos::ParameterList& list);
   static SceneDescription from_parameters(Teuchos::ParameterList& list, int dim);
+  /// Refuses a scene that would run silently wrong: a tank of no size, a water block or an obstacle that is
+  /// inverted, empty or outside the tank, a particle spacing larger than the water block (no fluid).
+  /// Each message names the entry and what is valid.
+  void check_geometry(int dim) const;
 };
 
 /// Positions and kinds of a scene, before they go to the device.

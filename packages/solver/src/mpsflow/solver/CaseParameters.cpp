@@ -97,13 +97,41 @@ void validate_sublist(ParameterList& params, const std::string& name, const Para
 }
 }  // namespace
 
+namespace {
+/// A probe must sample inside the tank (water-height: its horizontal position only).
+void check_probe_inside(const ParameterList& probe, const std::string& entry, const SceneDescription& s, int dim) {
+  const auto pos = probe.get<Teuchos::Array<double>>("Position");
+  if (int(pos.size()) != dim)
+    throw std::invalid_argument("\"" + entry + "/Position\" needs " + std::to_string(dim) +
+                                " components (the case's Dimension), got " + std::to_string(pos.size()));
+  const bool height = probe.get<std::string>("Type") == "water-height";
+  for (int k = 0; k < dim - (height ? 1 : 0); ++k) {
+    const double lo = s.tank_lo[k], hi = s.tank_lo[k] + s.tank_size[k];
+    if (!(pos[k] >= lo && pos[k] <= hi)) {
+      std::ostringstream os;
+      os << "\"" << entry << "/Position\" lies outside the tank: component " << k << " = " << pos[k]
+         << " m, the tank's inside " << lo << " to " << hi << " m";
+      throw std::invalid_argument(os.str());
+    }
+  }
+}
+}  // namespace
+
 void validate_case(ParameterList& params, const std::string& source) {
   try {
+    // Without a Scene the defaults would make one silently: a case must say what it simulates.
+    if (!params.isSublist("Scene"))
+      throw std::invalid_argument("no \"Scene\" sublist: a case gives its Particle Spacing, Tank and Water "
+                                  "(see input/hydrostatic/excited-tank-3d.xml)");
     const auto valid = case_valid_parameters();
     params.validateParameters(*valid, 0);
     params.validateParametersAndSetDefaults(*valid, 0);
     validate_sublist(params, "Fluid", valid->sublist("Fluid"), 1000);
     SceneDescription::validate(params.sublist("Scene"));
+    const int dim = params.get<int>("Dimension");
+    ParameterList scene_copy = params.sublist("Scene");
+    const SceneDescription scene = SceneDescription::from_parameters(scene_copy, dim);
+    scene.check_geometry(dim);
     validate_sublist(params, "Scheme", valid->sublist("Scheme"), 1000);
     Scheme::check_combinations(params.sublist("Scheme"));
     validate_sublist(params, "Time", valid->sublist("Time"), 1000);
@@ -116,6 +144,7 @@ void validate_case(ParameterList& params, const std::string& source) {
       if (!probes.isSublist(name))
         throw std::invalid_argument("\"Probes/" + name + "\" must be a sublist (one per probe)");
       probes.sublist(name).validateParametersAndSetDefaults(*probe_valid_parameters());
+      check_probe_inside(probes.sublist(name), "Probes/" + name, scene, dim);
     }
   } catch (const std::exception& e) {
     throw std::invalid_argument(source + ": invalid case parameters:\n" + e.what() +
