@@ -20,7 +20,8 @@ void usage(std::ostream& os) {
         "  --solver/--scheme/--overlay  merge a ParameterList XML over the case (a solver file holds a\n"
         "                               \"Linear Solver\" sublist, a scheme file a \"Scheme\" sublist)\n"
         "  --set KEY=VALUE              override one entry; KEY is a path, e.g. Scheme/Laplacian=standard,\n"
-        "                               \"Time/End Time=0.1\", Linear Solver/Solver Parameters/Convergence Tolerance=1e-6\n";
+        "                               \"Time/End Time=0.1\", Linear Solver/Solver Parameters/Convergence Tolerance=1e-6\n"
+        "  --ignore-memory-limit        run a case whose estimated memory exceeds what this machine has available\n";
 }
 }  // namespace
 
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
   Teuchos::GlobalMPISession mpi(&argc, &argv, nullptr);
   std::string case_file;
   std::vector<std::string> overlays, sets;
-  bool print_valid = false;
+  bool print_valid = false, memory_limit = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
     if (a == "--print-valid-params") print_valid = true;
     else if (a == "--solver" || a == "--scheme" || a == "--overlay") overlays.push_back(value());
     else if (a == "--set") sets.push_back(value());
+    else if (a == "--ignore-memory-limit") memory_limit = false;
     else if (a == "-h" || a == "--help") { usage(std::cout); return 0; }
     else if (!a.empty() && a[0] == '-') { std::cerr << "mpsflow: unknown option " << a << "\n"; usage(std::cerr); return 2; }
     else if (case_file.empty()) case_file = a;
@@ -71,6 +73,7 @@ int main(int argc, char** argv) {
       source += " + --set " + s;
     }
     mpsflow::validate_case(*params, source);
+    if (memory_limit) mpsflow::check_memory(*params, source);
   } catch (const std::exception& e) {
     std::cerr << "mpsflow: " << e.what() << "\n";
     return 2;

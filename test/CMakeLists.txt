@@ -73,7 +73,8 @@ foreach(case
     "inverted_water|${tank2}|Scene/Water/Upper Corner={0.18,-0.05}|Scene/Water.*Upper Corner must exceed Lower Corner"
     "water_outside_tank|${tank2}|Scene/Water/Upper Corner={0.5,0.16}|Scene/Water.* lies outside the tank.*x: 0 to 0.5"
     "no_fluid|${tank2}|Scene/Particle Spacing=1|Particle Spacing.* = 1 m is larger than .Scene/Water.*no fluid"
-    "probe_outside|${tank2}|Probes/A/Position={5.0,0.05}|Probes/A/Position.* lies outside the tank.*= 5 m")
+    "probe_outside|${tank2}|Probes/A/Position={5.0,0.05}|Probes/A/Position.* lies outside the tank.*= 5 m"
+    "memory|${tank2}|Scene/Particle Spacing=1e-5|about .* particles .* need an estimated .* GB, more than the .* GB available.*--ignore-memory-limit")
   string(REPLACE "|" ";" parts "${case}")
   list(GET parts 0 name)
   list(GET parts 1 file)

@@ -166,6 +166,24 @@ void SceneDescription::check_geometry(int dim) const {
   for (const Block& b : boxes) check_box(b, "Scene/Obstacles", false);
 }
 
+double SceneDescription::estimate_particles(int dim, double max_radius) const {
+  const int dummy = dummy_layers >= 0 ? dummy_layers : std::max(0, int(std::ceil(max_radius / d0 - 1e-9)) - 1);
+  const int layers = wall_layers + dummy;
+  double fluid = 0.0;
+  for (const Block& w : water) {
+    double v = 1.0;
+    for (int k = 0; k < dim; ++k) v *= std::floor((w.hi[k] - w.lo[k]) / d0 + 1e-9);
+    fluid += v;
+  }
+  double inner = 1.0, outer = 1.0;
+  for (int k = 0; k < dim; ++k) {
+    const double cells = std::floor(tank_size[k] / d0 + 1e-9);
+    inner *= cells;
+    outer *= cells + 2.0 * layers;
+  }
+  return fluid + (outer - inner);
+}
+
 size_t HostParticles::count(Kind k) const {
   size_t c = 0;
   for (int v : kind) c += v == kind_id(k);

@@ -46,6 +46,10 @@ struct SceneDescription {
   /// inverted, empty or outside the tank, a particle spacing larger than the water block (no fluid).
   /// Each message names the entry and what is valid.
   void check_geometry(int dim) const;
+  /// The particle count build_particles would make, from the lattice alone (no allocation): the water blocks
+  /// plus the tank's full shell of wall and dummy layers (an upper bound for an open tank and obstacles
+  /// left out, which stay small beside the tank's shell).
+  double estimate_particles(int dim, double max_radius) const;
 };
 
 /// Positions and kinds of a scene, before they go to the device.

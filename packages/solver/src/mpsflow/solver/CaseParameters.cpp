@@ -291,4 +291,41 @@ RCP<ParameterList> read_case(const std::string& file) {
   }
 }
 
+
+namespace {
+/// MemAvailable of /proc/meminfo in bytes; 0 where it cannot be read (then no limit is known).
+double available_memory_bytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kb = 0.0;
+  std::string unit;
+  while (in >> key >> kb >> unit)
+    if (key == "MemAvailable:") return kb * 1024.0;
+  return 0.0;
+}
+}  // namespace
+
+void check_memory(const ParameterList& params, const std::string& source) {
+  // Peak resident memory measured on the dam-break cases (scripts, doc/performance.md): 0.79 kB per
+  // particle in 3D over a 45 MB base; 1 kB leaves a margin and serves 2D, which needs less.
+  const double bytes_per_particle = 1024.0, base = 64.0 * 1024 * 1024;
+  const int dim = params.get<int>("Dimension");
+  ParameterList scene_copy = params.sublist("Scene");
+  const SceneDescription scene = SceneDescription::from_parameters(scene_copy, dim);
+  const ParameterList& sch = params.sublist("Scheme");
+  double re = 0.0;
+  for (const char* e : {"Number Density re/d0", "Gradient re/d0", "Laplacian re/d0", "Source re/d0"})
+    re = std::max(re, sch.get<double>(e));
+  const double n = scene.estimate_particles(dim, re * scene.d0);
+  const double need = base + n * bytes_per_particle, have = available_memory_bytes();
+  if (have > 0.0 && need > have) {
+    std::ostringstream os;
+    os.precision(3);
+    os << source << ": about " << n << " particles (Scene/Particle Spacing = " << scene.d0 << " m) need an estimated "
+       << need / 1e9 << " GB, more than the " << have / 1e9
+       << " GB available on this machine; choose a coarser Particle Spacing, or run with --ignore-memory-limit";
+    throw std::invalid_argument(os.str());
+  }
+}
+
 }  // namespace mpsflow

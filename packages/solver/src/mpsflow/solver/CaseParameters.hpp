@@ -19,6 +19,12 @@ Teuchos::RCP<const Teuchos::ParameterList> output_valid_parameters();
 /// parameter and (where the validator knows them) the valid choices.
 void validate_case(Teuchos::ParameterList& params, const std::string& source);
 
+/// Refuses, before anything is allocated, a case whose estimated memory (particle count from the lattice
+/// times the measured bytes per particle, doc/performance.md) exceeds this machine's available memory
+/// (/proc/meminfo MemAvailable). The message gives the estimate and the limit; `mpsflow --ignore-memory-limit`
+/// skips the check. Call after validate_case.
+void check_memory(const Teuchos::ParameterList& params, const std::string& source);
+
 /// Applies "Path/To/Entry=value": the type comes from the valid list (or the entry already set).
 void apply_override(Teuchos::ParameterList& params, const std::string& assignment);
 
