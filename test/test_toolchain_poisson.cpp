@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
     list.sublist("Solver Parameters").set("Convergence Tolerance", 1e-10);
     LinearSolver solver(Teuchos::DefaultComm<int>::getComm(), list);
     std::cout << "solver from " << argv[1] << ": " << solver.description() << "\n";
-    const LinearSolver::Result res = solver.solve(DeviceCsr{row_ptr, col, val}, b, x);
+    const LinearSolver::Result res = solver.solve(DeviceCsr{row_ptr, col, val, {}}, b, x);
     std::cout << "  " << res.iterations << " iterations, relative residual " << res.relative_residual
               << ", solve " << res.solve_seconds << " s, preconditioner " << res.preconditioner_seconds << " s\n";
     test::check(res.converged, "Belos reports convergence");

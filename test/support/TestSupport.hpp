@@ -2,6 +2,12 @@
 /// \file TestSupport.hpp
 /// \brief A small harness for mpsflow's test executables: MPI and Kokkos set up with 2 OpenMP threads
 /// (the test fails unless the default execution space is OpenMP), and checks that count failures.
+// OpenMPI's C++ bindings are not used and warn under -Wextra.
+#ifndef OMPI_SKIP_MPICXX
+#define OMPI_SKIP_MPICXX 1
+#endif
+#include <mpi.h>
+
 #include <Kokkos_Core.hpp>
 #include <Teuchos_GlobalMPISession.hpp>
 #include <cmath>
@@ -30,6 +36,17 @@ inline std::string str(double v) {
   os.precision(6);
   os << v;
   return os.str();
+}
+
+/// MPI tests: a check that holds only if it holds on every rank of MPI_COMM_WORLD (collective); rank 0
+/// prints it, every rank counts a failure.
+inline bool check_all_ranks(bool ok, const std::string& what) {
+  int mine = ok ? 1 : 0, all = 0, rank = 0;
+  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (rank == 0) return check(all != 0, what);
+  if (!all) ++failures();
+  return all != 0;
 }
 
 /// check |value - expected| <= tol, printing both.

@@ -2,27 +2,18 @@
 /// one-rank file is read: the same datasets and shapes as the file write_hdf5 writes from all the particles on
 /// one rank, every id once with its own position, a rank with no particles included.
 /// Catches: overlapping or missing hyperslabs, a wrong offset, an empty rank that hangs or writes garbage.
-#include <mpi.h>
+#include "TestSupport.hpp"  // first: mpi.h without OpenMPI's C++ bindings
 
 #include <filesystem>
 #include <map>
 #include <vector>
 
-#include "TestSupport.hpp"
 #include "mpsflow/io/Hdf5.hpp"
 
 using namespace mpsflow;
 
 namespace {
 int g_rank = 0;
-void check_all(bool ok, const std::string& what) {
-  int mine = ok ? 1 : 0, all = 0;
-  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
-  if (g_rank == 0)
-    test::check(all != 0, what);
-  else if (!all)
-    ++test::failures();
-}
 double coord(long long id, int k) { return 0.001 * double(id) + 10.0 * k; }
 
 /// Rank r holds ids r, r + size, ... except rank 1 of 3, which holds none (its ids go to rank 0).
@@ -83,7 +74,7 @@ int main(int argc, char** argv) {
     ok = ok && seen.size() == size_t(total) && seen.begin()->first == 0 && seen.rbegin()->first == total - 1;
     for (const auto& e : seen) ok = ok && e.second == 1;
   }
-  check_all(ok, "a snapshot written by " + std::to_string(size) + " rank(s) at once (one of them empty on 3) reads as "
+  test::check_all_ranks(ok, "a snapshot written by " + std::to_string(size) + " rank(s) at once (one of them empty on 3) reads as "
                 "the one-rank file: same shapes, every id once with its own position" + (ok ? "" : " (" + why + ")"));
   return session.result();
 }

@@ -9,7 +9,7 @@
 ///    travelling with their ids.
 /// Catches: a box rule that gives a point two owners or none, a ghost missed across a corner, a refresh
 /// that fills the wrong slots, a migration that drops the last particle of a send group.
-#include <mpi.h>
+#include "TestSupport.hpp"  // first: mpi.h without OpenMPI's C++ bindings
 
 #include <algorithm>
 #include <cmath>
@@ -20,24 +20,13 @@
 
 #include <Teuchos_DefaultComm.hpp>
 
-#include "TestSupport.hpp"
 #include "mpsflow/parallel/Decomposition.hpp"
 
 using namespace mpsflow;
 
 namespace {
 
-int g_rank = 0;
 
-/// One check, true only if it holds on every rank; printed by rank 0.
-void check_all(bool ok, const std::string& what) {
-  int mine = ok ? 1 : 0, all = 0;
-  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
-  if (g_rank == 0)
-    test::check(all != 0, what);
-  else if (!all)
-    ++test::failures();
-}
 
 /// A reproducible value in [0, 1) from (id, salt).
 double hash01(long long id, long long salt) {
@@ -215,10 +204,10 @@ void run(long long total) {
   dec.partition(ps);
   std::string why;
   bool ok = owned_consistent(dec, ps, total, 0, &why);
-  check_all(ok, tag + "after the partition every particle is owned once, in its box, fields intact" +
+  test::check_all_ranks(ok, tag + "after the partition every particle is owned once, in its box, fields intact" +
                     (ok ? "" : " (" + why + ")"));
   const double imb = dec.imbalance(ps);
-  check_all(imb <= 1.1, tag + "weighted imbalance " + test::str(imb) + " <= 1.1");
+  test::check_all_ranks(imb <= 1.1, tag + "weighted imbalance " + test::str(imb) + " <= 1.1");
   // Fluid weighs 1 and solids 0.2: where a cut is made through walls the ranks differ in particle count.
   int owned = ps.num_owned, max_owned = 0;
   MPI_Allreduce(&owned, &max_owned, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
@@ -230,14 +219,14 @@ void run(long long total) {
   ok = ghosts_exact(dec, ps, halo, 0, &nghost);
   long long all_ghosts = 0;
   MPI_Allreduce(&nghost, &all_ghosts, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
-  check_all(ok && (size == 1 ? all_ghosts == 0 : all_ghosts > 0),
+  test::check_all_ranks(ok && (size == 1 ? all_ghosts == 0 : all_ghosts > 0),
             tag + "ghosts equal the brute-force halo set with their owners' fields (" + std::to_string(all_ghosts) +
                 " ghosts over all ranks)");
 
   set_pressure(ps, 1);
   dec.refresh(ps);
   ok = ghosts_exact(dec, ps, halo, 1, &nghost);
-  check_all(ok, tag + "a refresh brings the owners' new pressures to the ghosts in place");
+  test::check_all_ranks(ok, tag + "a refresh brings the owners' new pressures to the ghosts in place");
 
   long long sent = 0;
   bool kept = true;
@@ -258,7 +247,7 @@ void run(long long total) {
   }
   long long all_sent = 0;
   MPI_Allreduce(&sent, &all_sent, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
-  check_all(kept && (size == 1 ? all_sent == 0 : all_sent > 0),
+  test::check_all_ranks(kept && (size == 1 ? all_sent == 0 : all_sent > 0),
             tag + "40 migrations (repartition every 10): none lost or duplicated, fields travel with ids (" +
                 std::to_string(all_sent) + " particles moved between ranks)" + (kept ? "" : " (" + why + ")"));
 }
@@ -267,7 +256,6 @@ void run(long long total) {
 
 int main(int argc, char** argv) {
   test::Session session(argc, argv, 1);
-  MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
   run<2>(3000);
   run<3>(4000);
   return session.result();

@@ -5,7 +5,7 @@
 ///  - the solution agrees to 1e-10 relative at a tight tolerance (1e-13).
 /// Catches: a ghost unknown numbered with the wrong global row, a ghost's role not its owner's, a row missing
 /// a neighbour across a rank boundary, a column map out of step with the rows.
-#include <mpi.h>
+#include "TestSupport.hpp"  // first: mpi.h without OpenMPI's C++ bindings
 
 #include <Teuchos_DefaultComm.hpp>
 #include <Teuchos_DefaultSerialComm.hpp>
@@ -14,7 +14,6 @@
 #include <map>
 #include <vector>
 
-#include "TestSupport.hpp"
 #include "mpsflow/parallel/Decomposition.hpp"
 #include "mpsflow/pressure/LinearSolver.hpp"
 #include "mpsflow/pressure/PressurePoisson.hpp"
@@ -24,16 +23,7 @@ using namespace mpsflow;
 
 namespace {
 
-int g_rank = 0;
 
-void check_all(bool ok, const std::string& what) {
-  int mine = ok ? 1 : 0, all = 0;
-  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
-  if (g_rank == 0)
-    test::check(all != 0, what);
-  else if (!all)
-    ++test::failures();
-}
 
 Teuchos::ParameterList tight_cg() {
   Teuchos::ParameterList list;
@@ -134,7 +124,7 @@ void run(LaplacianModel lap, bool closed) {
     auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), one.id);
     for (Index i = 0; i < one.size(); ++i) p1[id(i)] = p(i);
   }
-  check_all(res1.converged && pinned == (closed ? 1 : 0),
+  test::check_all_ranks(res1.converged && pinned == (closed ? 1 : 0),
             what + "one-rank reference: " + std::to_string(sys1.num_unknowns) + " unknowns, " +
                 std::to_string(pinned) + " cluster(s) pinned, " + std::to_string(res1.iterations) + " iterations");
 
@@ -167,11 +157,11 @@ void run(LaplacianModel lap, bool closed) {
   ops.number_density(ps, nl, ps.n);
   dec.refresh(ps.n, ps.num_owned);  // a ghost's own neighbours reach beyond the halo: its owner's value
   View<int*> role = PressurePoisson<D>::classify(ps, ps.n, threshold, false);
-  check_all(sync_ghost_roles(dec, ps, role), what + "every ghost's role from its refreshed number density is its owner's");
+  test::check_all_ranks(sync_ghost_roles(dec, ps, role), what + "every ghost's role from its refreshed number density is its owner's");
   int rounds = 0;
   const int pinned_n = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
       ps, nl, a, role, MPI_COMM_WORLD, [&](const View<double*>& v) { dec.refresh(v, ps.num_owned); }, &rounds);
-  check_all(pinned_n == pinned, what + std::to_string(pinned_n) + " cluster(s) pinned across the ranks (" +
+  test::check_all_ranks(pinned_n == pinned, what + std::to_string(pinned_n) + " cluster(s) pinned across the ranks (" +
                                     std::to_string(rounds) + " rounds), as on one rank");
   sync_ghost_roles(dec, ps, role);  // the pinned particle's ghosts are Dirichlet too
   // Global rows: owned unknowns in index order after this rank's offset; ghosts learn theirs from owners.
@@ -208,7 +198,7 @@ void run(LaplacianModel lap, bool closed) {
   }
   long long rows_here = static_cast<long long>(rows.size()), rows_all = 0;
   MPI_Allreduce(&rows_here, &rows_all, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
-  check_all(same_rows && worst < 1e-14 && rows_all == sys1.num_unknowns,
+  test::check_all_ranks(same_rows && worst < 1e-14 && rows_all == sys1.num_unknowns,
             what + "every owned row equals the one-rank row of its particle (" + std::to_string(rows_all) +
                 " rows over all ranks, largest difference " + test::str(worst) + " of the diagonal)");
 
@@ -223,7 +213,7 @@ void run(LaplacianModel lap, bool closed) {
   for (Index i = 0; i < ps.num_owned; ++i) diff = std::max(diff, std::abs(p(i) - p1.at(id(i))));
   double all_diff = 0.0;
   MPI_Allreduce(&diff, &all_diff, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-  check_all(res.converged && all_diff <= 1e-10 * pmax,
+  test::check_all_ranks(res.converged && all_diff <= 1e-10 * pmax,
             what + "solved on " + std::to_string(size) + " rank(s) in " + std::to_string(res.iterations) +
                 " iterations (one rank: " + std::to_string(res1.iterations) + "); largest pressure difference " +
                 test::str(all_diff / pmax) + " of max |p| <= 1e-10");
@@ -233,7 +223,6 @@ void run(LaplacianModel lap, bool closed) {
 
 int main(int argc, char** argv) {
   test::Session session(argc, argv, 1);
-  MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
   for (bool closed : {false, true})
     for (auto lap : {LaplacianModel::Standard, LaplacianModel::HL}) {
       run<2>(lap, closed);
