@@ -50,6 +50,9 @@ add_library(mpsflow_hdf5 INTERFACE)
 target_include_directories(mpsflow_hdf5 SYSTEM INTERFACE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(mpsflow_hdf5 INTERFACE ${HDF5_C_LIBRARIES} MPI::MPI_C)
 
+# OpenMPI's (and MPICH's) C++ bindings are not used anywhere and warn under -Wextra.
+add_compile_definitions(OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+
 add_library(mpsflow_warnings INTERFACE)
 target_compile_options(mpsflow_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
 

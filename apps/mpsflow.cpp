@@ -27,6 +27,13 @@ void usage(std::ostream& os) {
 
 int main(int argc, char** argv) {
   Teuchos::GlobalMPISession mpi(&argc, &argv, nullptr);
+  // Every rank reads and checks the same case; rank 0 alone says what is wrong with it.
+  int me = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &me);
+  if (me != 0) {
+    std::cout.setstate(std::ios::failbit);
+    std::cerr.setstate(std::ios::failbit);
+  }
   std::string case_file;
   std::vector<std::string> overlays, sets;
   bool print_valid = false, memory_limit = true;
@@ -76,20 +83,6 @@ int main(int argc, char** argv) {
     if (memory_limit) mpsflow::check_memory(*params, source);
   } catch (const std::exception& e) {
     std::cerr << "mpsflow: " << e.what() << "\n";
-    return 2;
-  }
-
-  // The decomposition and the distributed PPE exist (packages/parallel, ctest -L mpi) but the step does not
-  // use them yet: refuse before any rank builds particles or creates an output file.
-  int ranks = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  if (ranks > 1) {
-    int me = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &me);
-    if (me == 0)
-      std::cerr << "mpsflow: " << source << ": the time step runs on one MPI rank for now (started on " << ranks
-                << "); the domain decomposition is built and tested but not yet used by the step. Run one rank "
-                   "with OpenMP threads (OMP_NUM_THREADS).\n";
     return 2;
   }
 

@@ -9,10 +9,10 @@ set -uo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$here"
 DIM="$1"; END="$2"; NAME="$3"; shift 3
-MPSFLOW="${MPSFLOW_BUILD:-$here/build}/apps/mpsflow"
+MPSFLOW="${MPSFLOW_LAUNCH:-} ${MPSFLOW_BUILD:-$here/build}/apps/mpsflow"
 out="out/still-water/$DIM-$NAME"
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}" OMP_PROC_BIND="${OMP_PROC_BIND:-spread}" OMP_PLACES="${OMP_PLACES:-threads}"
-last=$("$MPSFLOW" "input/hydrostatic/excited-tank-$DIM.xml" --set Scene/Gravity/Type=constant \
+last=$($MPSFLOW "input/hydrostatic/excited-tank-$DIM.xml" --set Scene/Gravity/Type=constant \
   --set "Time/End Time=$END" --set "Output/Snapshot Interval=0.5" --set "Output/Progress Interval=600" \
   --set "Output/Directory=$out" "$@" 2>&1 | tail -n 1)
 report=$(/usr/bin/python3 scripts/check_rest.py "$out" 2>&1)

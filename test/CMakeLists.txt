@@ -85,13 +85,14 @@ foreach(case
   set_tests_properties(input_rejects_${name} PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
     PASS_REGULAR_EXPRESSION "${expect}")
 endforeach()
-# Two ranks: refused at once, by rank 0, before particles or output exist (the step is not distributed yet).
-add_test(NAME app_refuses_several_ranks
+# Several ranks: a bad case is refused by rank 0 alone, once, before anything is built or written.
+add_test(NAME mpi_input_rejected_once
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --bind-to none $<TARGET_FILE:mpsflow>
-                 ${tank3} "--set" "Output/Directory=${CMAKE_BINARY_DIR}/out/two_ranks_refused"
+                 ${tank3} "--set" "Scheme/Laplacian=HLX" "--set" "Output/Directory=${CMAKE_BINARY_DIR}/out/mpi_rejected"
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(app_refuses_several_ranks PROPERTIES LABELS "unit;mpi" ENVIRONMENT "${MPSFLOW_MPI_TEST_ENV}"
-  PASS_REGULAR_EXPRESSION "excited-tank-3d.xml.*one MPI rank for now \\(started on 2\\)")
+set_tests_properties(mpi_input_rejected_once PROPERTIES LABELS "unit;mpi" ENVIRONMENT "${MPSFLOW_MPI_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION "excited-tank-3d.xml[^\n]*invalid case parameters[^\n]*\n[^\n]*HLX"
+  FAIL_REGULAR_EXPRESSION "invalid case parameters.*invalid case parameters")
 add_test(NAME input_print_valid_params COMMAND mpsflow --print-valid-params WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_print_valid_params PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "Free Surface Beta.*Courant Number")
@@ -202,3 +203,71 @@ add_test(NAME benchmark_harness_smoke
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(benchmark_harness_smoke PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
   PASS_REGULAR_EXPRESSION "error against hydrostatic-mps-hs-hl-0.02-cg-jacobi-1e-06: 0.0000.*wrote .*benchmark.csv")
+
+# ---------------------------------------------------------------- MPI: the same simulation on 1, 2 and 3 ranks
+# mpsflow_mpi_case_test(NAME name RANKS 1 2 3 ARGS mpsflow-args... CHECK "script args with @RUN@"): for each rank
+# count N, name_npN_run runs the case under mpirun (one OpenMP thread per rank) into out/name_npN and
+# name_npN_check holds the 1-rank verification threshold on that output; for N > 1, name_npN_same compares it
+# with the 1-rank run (scripts/compare_runs.py): the same fluid particle count at every step, and every probe
+# within 1e-5 of its scale over the first 50 steps (SAME_ARGS changes both windows). Why 1e-5: each PPE solve stops at a relative residual of
+# 1e-8 (CG's tolerance in these cases), the runs on different rank counts stop at different iterates of the
+# same matrix (ctest -R pressure_distributed: the same rows to 1e-14), so their pressures may differ by up to
+# cond(A) x 1e-8 of |p|; cond(A) of these Poisson matrices is of order (cells across the fluid)^2, 10^2-10^3,
+# hence 1e-5. Measured: no difference at all at the probes' 10 printed digits over the full runs.
+function(mpsflow_mpi_case_test)
+  cmake_parse_arguments(T "" "NAME;CHECK;TIMEOUT" "ARGS;RANKS;SAME_ARGS" ${ARGN})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 900)
+  endif()
+  if(NOT T_SAME_ARGS)
+    set(T_SAME_ARGS --steps 50)
+  endif()
+  foreach(np ${T_RANKS})
+    set(run ${T_NAME}_np${np})
+    add_test(NAME ${run}_run
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe --bind-to none
+                     $<TARGET_FILE:mpsflow> ${T_ARGS} --set Output/Directory=out/${run} --set "Output/Progress Interval=30"
+             WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+    set_tests_properties(${run}_run PROPERTIES FIXTURES_SETUP ${run} LABELS "mpi;verification"
+                         ENVIRONMENT "${MPSFLOW_MPI_TEST_ENV}" TIMEOUT ${T_TIMEOUT} PROCESSORS ${np})
+    string(REPLACE "@RUN@" "out/${run}" check "${T_CHECK}")
+    separate_arguments(check_args UNIX_COMMAND "${check}")
+    add_test(NAME ${run}_check COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/${check_args}
+             WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+    set_tests_properties(${run}_check PROPERTIES FIXTURES_REQUIRED ${run} LABELS "mpi;verification")
+    if(NOT np EQUAL 1)
+      add_test(NAME ${run}_same COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/compare_runs.py
+               out/${T_NAME}_np1 out/${run} --probe-tol 1e-5 ${T_SAME_ARGS} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+      set_tests_properties(${run}_same PROPERTIES FIXTURES_REQUIRED "${T_NAME}_np1;${run}" LABELS "mpi;verification")
+    endif()
+  endforeach()
+endfunction()
+
+# The excited tank (3D, the lattice-stable CMPS-HS-HL of the 1-rank test excited_tank_3d_cmps_hs_hl_regular,
+# 11,448 particles) to t = 0.245 s, and the coarse SPHERIC Test 2 (MPS-HS-HL + collisions, as spheric_test2_coarse)
+# to t = 1.0 s, each with its 1-rank test's threshold. The dam break's runs part after the impact on the box
+# (t ~ 0.42 s, step ~ 208: its first difference, in dt's 7th digit, measured on 2 ranks), as its 1-rank runs on 1
+# and 2 threads do (709 and 555 steps to 1.0 s): counts and probes are compared over the first 150 steps (0.3 s).
+mpsflow_mpi_case_test(NAME mpi_excited_tank_3d RANKS 1 2 3
+  ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} "--set" "Time/End Time=0.245"
+       "--set" "Output/Snapshot Interval=0"
+  CHECK "scripts/check_hydrostatic.py @RUN@ --until 0.245 --max-rms 0.05 --no-plot")
+mpsflow_mpi_case_test(NAME mpi_spheric_test2_coarse RANKS 1 2 3
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
+       --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true "--set" "Output/Snapshot Interval=0.25"
+  SAME_ARGS --steps 150 --count-steps 150
+  CHECK "scripts/compare_spheric.py @RUN@ @RUN@ --until 1.0 --check-coarse --p1-peak-band 17700 57900 --p1-arrival-window 0.424 0.463")
+
+# SIGTERM to one rank stops both at the end of the same step, with the final snapshot and the summary written.
+add_test(NAME mpi_signal_stops_every_rank
+         COMMAND bash ${CMAKE_SOURCE_DIR}/test/scripts/mpi_signal.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:mpsflow>
+                 ${tank2} ${CMAKE_BINARY_DIR}/out/mpi_signal
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(mpi_signal_stops_every_rank PROPERTIES LABELS "unit;mpi" ENVIRONMENT "${MPSFLOW_MPI_TEST_ENV}"
+                     TIMEOUT 300 PROCESSORS 2)
+# An incomplete factorization preset on 2 ranks sits in Ifpack2's additive Schwarz (block Jacobi over the ranks):
+# another preconditioner, hence other iterates, but the same solution to the PPE tolerance (first 50 steps).
+mpsflow_mpi_case_test(NAME mpi_excited_tank_3d_riluk RANKS 1 2
+  ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-riluk-kk.xml
+       "--set" "Time/End Time=0.05" "--set" "Output/Snapshot Interval=0"
+  CHECK "scripts/check_hydrostatic.py @RUN@ --until 0.05 --max-rms 0.05 --no-plot")

@@ -2,10 +2,6 @@
 /// \file TestSupport.hpp
 /// \brief A small harness for mpsflow's test executables: MPI and Kokkos set up with 2 OpenMP threads
 /// (the test fails unless the default execution space is OpenMP), and checks that count failures.
-// OpenMPI's C++ bindings are not used and warn under -Wextra.
-#ifndef OMPI_SKIP_MPICXX
-#define OMPI_SKIP_MPICXX 1
-#endif
 #include <mpi.h>
 
 #include <Kokkos_Core.hpp>

@@ -2,7 +2,7 @@
 /// one-rank file is read: the same datasets and shapes as the file write_hdf5 writes from all the particles on
 /// one rank, every id once with its own position, a rank with no particles included.
 /// Catches: overlapping or missing hyperslabs, a wrong offset, an empty rank that hangs or writes garbage.
-#include "TestSupport.hpp"  // first: mpi.h without OpenMPI's C++ bindings
+#include "TestSupport.hpp"
 
 #include <filesystem>
 #include <map>

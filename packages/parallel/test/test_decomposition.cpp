@@ -9,7 +9,7 @@
 ///    travelling with their ids.
 /// Catches: a box rule that gives a point two owners or none, a ghost missed across a corner, a refresh
 /// that fills the wrong slots, a migration that drops the last particle of a send group.
-#include "TestSupport.hpp"  // first: mpi.h without OpenMPI's C++ bindings
+#include "TestSupport.hpp"
 
 #include <algorithm>
 #include <cmath>

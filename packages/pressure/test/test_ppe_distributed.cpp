@@ -5,7 +5,7 @@
 ///  - the solution agrees to 1e-10 relative at a tight tolerance (1e-13).
 /// Catches: a ghost unknown numbered with the wrong global row, a ghost's role not its owner's, a row missing
 /// a neighbour across a rank boundary, a column map out of step with the rows.
-#include "TestSupport.hpp"  // first: mpi.h without OpenMPI's C++ bindings
+#include "TestSupport.hpp"
 
 #include <Teuchos_DefaultComm.hpp>
 #include <Teuchos_DefaultSerialComm.hpp>
@@ -66,21 +66,14 @@ RowsById rows_by_id(const PressureSystem& sys, const View<long long*>& id_view, 
   return rows;
 }
 
-/// Ghost roles := their owners' roles. Returns whether they were already equal.
+/// Ghost roles := their owners' roles (Decomposition::refresh). Returns whether they were already equal.
 template <int D>
 bool sync_ghost_roles(const Decomposition<D>& dec, const ParticleSet<D>& ps, View<int*> role) {
-  View<double*> r("role", ps.size());
-  const auto ro = role;
-  Kokkos::parallel_for("role_to_double", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) { r(i) = ro(i); });
-  dec.refresh(r, ps.num_owned);
-  auto hr = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), r);
-  auto hrole = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
+  auto before = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
+  dec.refresh(role, ps.num_owned);
+  auto after = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
   bool same = true;
-  for (Index i = ps.num_owned; i < ps.size(); ++i) {
-    same = same && hrole(i) == int(hr(i));
-    hrole(i) = int(hr(i));
-  }
-  Kokkos::deep_copy(role, hrole);
+  for (Index i = ps.num_owned; i < ps.size(); ++i) same = same && before(i) == after(i);
   return same;
 }
 
@@ -165,18 +158,9 @@ void run(LaplacianModel lap, bool closed) {
                                     std::to_string(rounds) + " rounds), as on one rank");
   sync_ghost_roles(dec, ps, role);  // the pinned particle's ghosts are Dirichlet too
   // Global rows: owned unknowns in index order after this rank's offset; ghosts learn theirs from owners.
-  auto hrole = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
-  long long m = 0, offset = 0;
-  for (Index i = 0; i < ps.num_owned; ++i) m += hrole(i) == role_id(PressureRole::Unknown);
-  MPI_Exscan(&m, &offset, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
-  if (comm->getRank() == 0) offset = 0;
-  View<double*> gid("gid", ps.size());
-  auto hgid = Kokkos::create_mirror_view(gid);
-  long long r = 0;
-  for (Index i = 0; i < ps.num_owned; ++i) hgid(i) = hrole(i) == role_id(PressureRole::Unknown) ? double(offset + r++) : -1.0;
-  Kokkos::deep_copy(gid, hgid);
-  dec.refresh(gid, ps.num_owned);
-
+  View<double*> gid;
+  const long long offset = PressurePoisson<D>::number_rows_across_ranks(
+      ps, role, MPI_COMM_WORLD, [&](const View<double*>& v) { dec.refresh(v, ps.num_owned); }, gid);
   PressureSystem sys = PressurePoisson<D>::assemble(ps, nl, a, role, source(ps), gid, offset);
   const RowsById rows = rows_by_id(sys, ps.id, ps.size());
   bool same_rows = true;

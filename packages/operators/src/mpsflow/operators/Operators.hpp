@@ -6,6 +6,7 @@
 /// neighbour kinds take part (the gradient and Laplacian of pressure leave dummy particles out: they carry
 /// no pressure).
 #include <Kokkos_Core.hpp>
+#include <functional>
 
 #include "mpsflow/core/Kernel.hpp"
 #include "mpsflow/core/ParticleSet.hpp"
@@ -467,6 +468,7 @@ class Operators {
     if (scheme_.gradient == GradientModel::Standard || scheme_.gradient == GradientModel::CMPSLocalMin) {
       pmin = View<double*>("mpsflow::Operators::pmin", ps.size());
       pressure_minimum(ps, p, nl, scheme_.pmin_fluid_only ? (mask & kFluidOnly) : mask, pmin);
+      if (ghost_refresh_) ghost_refresh_(pmin);  // the local-minimum model reads its neighbours' pmin_j
     }
     const auto kind = ps.kind;
     // CMPS reference C of the pair scalar (p_i + p_j) - 2 C (doc/theory.md).
@@ -485,6 +487,7 @@ class Operators {
             if (in_mask(targets, kind(i)) && p(i) < m) m = p(i);
           },
           Kokkos::Min<double>(floor));
+    if (scheme_.gradient == GradientModel::CMPS && !surface && global_min_) floor = global_min_(floor);
     const auto x = ps.x;
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
@@ -550,6 +553,16 @@ class Operators {
   Scheme scheme_;
   double d0_;
   OperatorConstants c_;
+  std::function<double(double)> global_min_;
+  std::function<void(const View<double*>&)> ghost_refresh_;
+
+ public:
+  /// Several ranks: the reduction that makes a per-rank minimum (the CMPS "minimum" reference) global, and the
+  /// ghost refresh of a per-particle field that a kernel computes and then reads at its neighbours (pmin).
+  void set_parallel(std::function<double(double)> global_min, std::function<void(const View<double*>&)> refresh) {
+    global_min_ = std::move(global_min);
+    ghost_refresh_ = std::move(refresh);
+  }
 };
 
 }  // namespace mpsflow

@@ -157,6 +157,25 @@ class Decomposition {
   /// One per-particle scalar (e.g. a neighbourhood minimum) for the ghosts, in place.
   void refresh(const View<double*>& field, Index num_owned) const { exchange_.refresh(field, ghost_plan_, num_owned); }
 
+  /// One per-particle vector (positions or velocities alone) for the ghosts, in place.
+  void refresh(const View<double* [D]>& field, Index num_owned) const {
+    exchange_.refresh<D>(field, ghost_plan_, num_owned);
+  }
+
+  /// Integer labels (PPE roles) for the ghosts, in place; they travel as doubles (exact below 2^53).
+  void refresh(const View<int*>& field, Index num_owned) const {
+    View<double*> d("mpsflow::Decomposition::int_field", field.extent(0));
+    const auto f = field;
+    Kokkos::parallel_for("mpsflow::Decomposition::int_to_double", RangePolicy(0, field.extent(0)),
+                         KOKKOS_LAMBDA(const int i) { d(i) = f(i); });
+    exchange_.refresh(d, ghost_plan_, num_owned);
+    Kokkos::parallel_for("mpsflow::Decomposition::double_to_int", RangePolicy(num_owned, field.extent(0)),
+                         KOKKOS_LAMBDA(const int i) { f(i) = int(d(i)); });
+  }
+
+  /// Whether a ghost plan is in place (build_ghosts since the last migrate or partition).
+  bool has_ghosts() const { return !ghost_plan_.send_count.empty(); }
+
   /// max over ranks / mean of the weighted owned count (1 on one rank). Collective.
   double imbalance(const ParticleSet<D>& ps) const {
     const double w = weighted_count(ps);

@@ -24,7 +24,16 @@ struct LinearSolver::Impl {
   RCP<ParameterList> solver_params;
   RCP<ParameterList> preconditioner_params;
   RCP<Belos::SolverManager<Scalar, MultiVector, Operator>> solver;
+  int schwarz_overlap = 0;
 };
+
+namespace {
+/// Preconditioners that factorize the rows of one rank (Ifpack2 applies them to the local block only).
+bool is_local_factorization(const std::string& name) {
+  return name == "RILUK" || name == "ILUT" || name == "RBILUK" || name == "FAST_ILU" || name == "FAST_IC" ||
+         name == "FAST_ILDL";
+}
+}  // namespace
 
 LinearSolver::~LinearSolver() = default;
 
@@ -42,6 +51,10 @@ RCP<const ParameterList> LinearSolver::getValidParameters() {
   valid->sublist("Preconditioner Parameters", false, "passed to the Ifpack2 preconditioner as they are");
   valid->set("Preconditioner Side", "left", "apply the preconditioner on the left or the right",
              rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("left", "right"))));
+  valid->set("Schwarz Overlap", 0,
+             "several MPI ranks: rows of overlap of the additive Schwarz that holds an incomplete factorization "
+             "(RILUK, ILUT), 0 = block Jacobi over the ranks",
+             rcp(new Teuchos::EnhancedNumberValidator<int>(0, 10)));
   valid->set("On Failure", "stop", "a solve that does not converge stops the run, or the run goes on with a warning",
              rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("stop", "continue"))));
   return valid;
@@ -54,6 +67,7 @@ LinearSolver::LinearSolver(RCP<const Teuchos::Comm<int>> comm, ParameterList& li
   impl_->preconditioner_name = list.get<std::string>("Preconditioner");
   impl_->left_preconditioner = list.get<std::string>("Preconditioner Side") == "left";
   stop_on_failure_ = list.get<std::string>("On Failure") == "stop";
+  impl_->schwarz_overlap = list.get<int>("Schwarz Overlap");
 
   ParameterList& sp = list.sublist("Solver Parameters");
   // Scale residuals by ||b||, so that a warm start counts as progress and the tolerance means the same
@@ -90,6 +104,8 @@ std::string LinearSolver::description() const {
   os << impl_->solver_name << " + " << impl_->preconditioner_name;
   if (impl_->preconditioner_name == "RELAXATION" && impl_->preconditioner_params->isParameter("relaxation: type"))
     os << "(" << impl_->preconditioner_params->get<std::string>("relaxation: type") << ")";
+  if (impl_->comm->getSize() > 1 && is_local_factorization(impl_->preconditioner_name))
+    os << " in additive Schwarz over " << impl_->comm->getSize() << " ranks (overlap " << impl_->schwarz_overlap << ")";
   os << ", tol " << impl_->solver_params->get<double>("Convergence Tolerance");
   return os.str();
 }
@@ -135,9 +151,20 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
   auto problem = rcp(new Belos::LinearProblem<Scalar, MultiVector, Operator>(matrix, X, B));
   if (impl_->preconditioner_name != "none") {
     Ifpack2::Factory factory;
-    RCP<Ifpack2::Preconditioner<Scalar, LocalOrdinal, GlobalOrdinal, Node>> prec =
-        factory.create<RowMatrix>(impl_->preconditioner_name, matrix);
-    prec->setParameters(*impl_->preconditioner_params);
+    RCP<Ifpack2::Preconditioner<Scalar, LocalOrdinal, GlobalOrdinal, Node>> prec;
+    if (distributed && is_local_factorization(impl_->preconditioner_name)) {
+      // An incomplete factorization is of one rank's rows: on several ranks it sits inside Ifpack2's additive
+      // Schwarz, each rank factorizing its own block (overlap "schwarz: overlap level", 0 by default).
+      prec = factory.create<RowMatrix>("SCHWARZ", matrix);
+      ParameterList schwarz;
+      schwarz.set("schwarz: inner preconditioner name", impl_->preconditioner_name);
+      schwarz.set("schwarz: inner preconditioner parameters", *impl_->preconditioner_params);
+      schwarz.set("schwarz: overlap level", impl_->schwarz_overlap);
+      prec->setParameters(schwarz);
+    } else {
+      prec = factory.create<RowMatrix>(impl_->preconditioner_name, matrix);
+      prec->setParameters(*impl_->preconditioner_params);
+    }
     prec->initialize();  // new graph every step
     prec->compute();     // new values
     if (impl_->left_preconditioner)

@@ -340,12 +340,43 @@ class PressurePoisson {
     return sys;
   }
 
-  /// p_i = solution for unknowns, 0 for Dirichlet and excluded particles.
+  /// Several ranks: the global row of every unknown, owned and ghost, as assemble() takes it. Owned unknowns
+  /// number offset, offset + 1, ... in index order, offset = the unknowns of the lower ranks (the rows of a
+  /// contiguous Tpetra map in rank order); ghosts learn theirs from their owners through `refresh` (the
+  /// ghosts' roles must be their owners'). Returns the offset; `gid` is -1 where a particle is no unknown.
+  template <class Refresh>
+  static long long number_rows_across_ranks(const ParticleSet<D>& ps, const View<int*>& role, MPI_Comm comm,
+                                            const Refresh& refresh, View<double*>& gid) {
+    const int U = role_id(PressureRole::Unknown);
+    const auto ro = role;
+    long long m = 0;
+    Kokkos::parallel_reduce("mpsflow::PPE::count_owned_unknowns", RangePolicy(0, ps.num_owned),
+                            KOKKOS_LAMBDA(const int i, long long& c) { c += ro(i) == U; }, m);
+    long long offset = 0;
+    MPI_Exscan(&m, &offset, 1, MPI_LONG_LONG, MPI_SUM, comm);
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    if (rank == 0) offset = 0;  // MPI_Exscan leaves rank 0's result undefined
+    gid = View<double*>("mpsflow::PPE::global_row", ps.size());
+    auto g = gid;
+    const double first = double(offset);
+    Kokkos::parallel_scan("mpsflow::PPE::number_global", RangePolicy(0, ps.num_owned),
+                          KOKKOS_LAMBDA(const int i, long long& acc, const bool final) {
+                            if (final) g(i) = ro(i) == U ? first + double(acc) : -1.0;
+                            if (ro(i) == U) ++acc;
+                          });
+    refresh(gid);
+    return offset;
+  }
+
+  /// p_i = solution for owned unknowns, 0 for Dirichlet and excluded particles. Ghost unknowns (columns beyond
+  /// the rows) get 0 too: their owners solve for them, and a ghost refresh brings the value.
   static void scatter(const PressureSystem& sys, View<double*> p) {
     const auto row_of = sys.row_of_particle;
     const auto x = sys.x;
+    const int rows = sys.num_unknowns;
     Kokkos::parallel_for("mpsflow::PPE::scatter", RangePolicy(0, p.extent(0)), KOKKOS_LAMBDA(const int i) {
-      p(i) = row_of(i) >= 0 ? x(row_of(i)) : 0.0;
+      p(i) = row_of(i) >= 0 && row_of(i) < rows ? x(row_of(i)) : 0.0;
     });
   }
 };

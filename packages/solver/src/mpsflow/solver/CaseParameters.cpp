@@ -24,6 +24,21 @@ RCP<Teuchos::EnhancedNumberValidator<double>> range(double lo, double hi) {
 }
 }  // namespace
 
+RCP<const ParameterList> parallel_valid_parameters() {
+  static RCP<ParameterList> v;
+  if (!v.is_null()) return v;
+  v = rcp(new ParameterList("Parallel"));
+  v->set("Repartition Imbalance", 1.1,
+         "cut space anew (Zoltan2 multi-jagged) when the weighted particle count of the busiest rank exceeds this "
+         "times the mean; checked every step",
+         range(1.0, 100.0));
+  v->set("Fluid Weight", 1.0, "partition weight of a fluid particle (a PPE unknown)", range(1e-6, 1e6));
+  v->set("Solid Weight", 0.2, "partition weight of a wall or dummy particle (never an unknown of its own)",
+         range(0.0, 1e6));
+  v->set("Cut Tolerance", 1.02, "Zoltan2's imbalance tolerance of each cut", range(1.0, 10.0));
+  return v;
+}
+
 RCP<const ParameterList> time_valid_parameters() {
   static RCP<ParameterList> v;
   if (!v.is_null()) return v;
@@ -88,6 +103,8 @@ RCP<const ParameterList> case_valid_parameters() {
   v->sublist("Linear Solver", false, "the PPE solver").setParameters(*LinearSolver::getValidParameters());
   v->sublist("Output", false, "files").setParameters(*output_valid_parameters());
   v->sublist("Probes", false, "one sublist per probe, each with the entries of a Probe");
+  v->sublist("Parallel", false, "MPI domain decomposition (used when mpirun starts several ranks)")
+      .setParameters(*parallel_valid_parameters());
   return v;
 }
 
@@ -137,6 +154,7 @@ void validate_case(ParameterList& params, const std::string& source) {
     validate_sublist(params, "Time", valid->sublist("Time"), 1000);
     validate_sublist(params, "Neighbor Search", valid->sublist("Neighbor Search"), 1000);
     validate_sublist(params, "Output", valid->sublist("Output"), 1000);
+    validate_sublist(params, "Parallel", valid->sublist("Parallel"), 1000);
     validate_sublist(params, "Linear Solver", valid->sublist("Linear Solver"), 0);
     ParameterList& probes = params.sublist("Probes");
     for (auto it = probes.begin(); it != probes.end(); ++it) {

@@ -14,6 +14,7 @@ Teuchos::RCP<const Teuchos::ParameterList> case_valid_parameters();
 Teuchos::RCP<const Teuchos::ParameterList> probe_valid_parameters();
 Teuchos::RCP<const Teuchos::ParameterList> time_valid_parameters();
 Teuchos::RCP<const Teuchos::ParameterList> output_valid_parameters();
+Teuchos::RCP<const Teuchos::ParameterList> parallel_valid_parameters();
 
 /// Validates the whole case and fills in defaults; throws std::invalid_argument naming `source`, the
 /// parameter and (where the validator knows them) the valid choices.

@@ -11,6 +11,10 @@
 ///   z where n_f drops below half of n0 (n0 of the same radius): at a flat free surface that is about half a
 ///   spacing above the top particle layer, where the physical surface is. A line dry at its lowest sample
 ///   (half a spacing above the floor) reads 0; the thinnest film it can see is about one layer.
+///
+/// On several ranks each rank sums over its owned particles (never its ghosts, which would count twice) and
+/// the sums, or the water-height line's particles, are combined over the ranks: a probe near a rank boundary
+/// reads what it reads on one rank (to the round-off of the summation order).
 #include <Teuchos_Array.hpp>
 #include <Teuchos_ParameterList.hpp>
 #include <limits>
@@ -19,6 +23,7 @@
 
 #include "mpsflow/core/Kernel.hpp"
 #include "mpsflow/core/ParticleSet.hpp"
+#include "mpsflow/parallel/Collective.hpp"
 
 namespace mpsflow {
 
@@ -59,7 +64,7 @@ std::vector<ProbeDefinition> read_probes(const Teuchos::ParameterList& probes, d
 }
 
 template <int D>
-double sample_pressure(const ParticleSet<D>& ps, const ProbeDefinition& probe) {
+double sample_pressure(const ParticleSet<D>& ps, const ProbeDefinition& probe, MPI_Comm comm = MPI_COMM_SELF) {
   const auto x = ps.x;
   const auto p = ps.p;
   const auto kind = ps.kind;
@@ -69,7 +74,7 @@ double sample_pressure(const ParticleSet<D>& ps, const ProbeDefinition& probe) {
   for (int k = 0; k < D; ++k) c[k] = probe.position[k];
   double wsum = 0.0, psum = 0.0;
   Kokkos::parallel_reduce(
-      "mpsflow::Probe::pressure", RangePolicy(0, ps.size()),
+      "mpsflow::Probe::pressure", RangePolicy(0, ps.num_owned),
       KOKKOS_LAMBDA(const int i, double& ws, double& ps_) {
         const bool take = kind(i) == kind_id(Kind::Fluid) || (wall && kind(i) == kind_id(Kind::Wall));
         if (!take) return;
@@ -80,11 +85,13 @@ double sample_pressure(const ParticleSet<D>& ps, const ProbeDefinition& probe) {
         ps_ += w * p(i);
       },
       wsum, psum);
+  wsum = global_sum(comm, wsum);
+  psum = global_sum(comm, psum);
   return wsum > 0.0 ? psum / wsum : std::numeric_limits<double>::quiet_NaN();
 }
 
 template <int D>
-double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& probe) {
+double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& probe, MPI_Comm comm = MPI_COMM_SELF) {
   const auto x = ps.x;
   const auto kind = ps.kind;
   const double re = probe.radius;
@@ -94,7 +101,7 @@ double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& prob
   View<int*> flag("mpsflow::Probe::near_line", ps.size());
   int count = 0;
   Kokkos::parallel_scan(
-      "mpsflow::Probe::near_line", RangePolicy(0, ps.size()),
+      "mpsflow::Probe::near_line", RangePolicy(0, ps.num_owned),
       KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
         double r2 = 0.0;
         for (int k = 0; k < D - 1; ++k) r2 += (x(i, k) - c[k]) * (x(i, k) - c[k]);
@@ -105,13 +112,20 @@ double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& prob
       count);
   auto hflag = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flag);
   auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), x);
-  std::vector<double> rh2(count), z(count);
+  std::vector<double> local(2 * size_t(count));  // (r_h^2, z) pairs of this rank's particles near the line
   for (int a = 0; a < count; ++a) {
     const int i = hflag(a);
     double r2 = 0.0;
     for (int k = 0; k < D - 1; ++k) r2 += (hx(i, k) - c[k]) * (hx(i, k) - c[k]);
-    rh2[a] = r2;
-    z[a] = hx(i, D - 1);
+    local[2 * a] = r2;
+    local[2 * a + 1] = hx(i, D - 1);
+  }
+  const std::vector<double> all = all_gather(comm, local);
+  count = int(all.size() / 2);
+  std::vector<double> rh2(count), z(count);
+  for (int a = 0; a < count; ++a) {
+    rh2[a] = all[2 * a];
+    z[a] = all[2 * a + 1];
   }
   const double dz = 0.25 * probe.d0;
   for (double zs = probe.bottom + 0.5 * probe.d0; zs <= probe.top; zs += dz) {
@@ -122,10 +136,11 @@ double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& prob
   return probe.top - probe.bottom;
 }
 
+/// Collective when comm has several ranks.
 template <int D>
-double sample_probe(const ParticleSet<D>& ps, const ProbeDefinition& probe) {
-  return probe.type == ProbeDefinition::Type::WaterHeight ? sample_water_height<D>(ps, probe)
-                                                          : sample_pressure<D>(ps, probe);
+double sample_probe(const ParticleSet<D>& ps, const ProbeDefinition& probe, MPI_Comm comm = MPI_COMM_SELF) {
+  return probe.type == ProbeDefinition::Type::WaterHeight ? sample_water_height<D>(ps, probe, comm)
+                                                          : sample_pressure<D>(ps, probe, comm);
 }
 
 }  // namespace mpsflow

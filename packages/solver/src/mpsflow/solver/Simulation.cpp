@@ -16,6 +16,8 @@
 #include "mpsflow/io/Hdf5.hpp"
 #include "mpsflow/neighbor/NeighborList.hpp"
 #include "mpsflow/operators/Operators.hpp"
+#include "mpsflow/parallel/Collective.hpp"
+#include "mpsflow/parallel/Decomposition.hpp"
 #include "mpsflow/pressure/LinearSolver.hpp"
 #include "mpsflow/pressure/PressurePoisson.hpp"
 #include "mpsflow/scene/Scene.hpp"
@@ -47,8 +49,45 @@ std::string json_escape(const std::string& in) {
   return out;
 }
 
+/// An error every rank raises at the same point of the same step (a global check failed): the run ends
+/// collectively, with everything written. Any other exception on one rank of several cannot be written out
+/// without the others, which wait in a collective call: that rank aborts the job (run()).
+struct CollectiveError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void request_stop(int sig) { g_stop_signal = sig; }
+
+/// The particles whose id is rank modulo nranks: a first, even share of a lattice every rank built.
+template <int D>
+ParticleSet<D> every_nth(const ParticleSet<D>& all, int rank, int nranks) {
+  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), all.x);
+  auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), all.u);
+  auto kind = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), all.kind);
+  auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), all.id);
+  std::vector<Index> mine;
+  for (Index i = 0; i < all.size(); ++i)
+    if (id(i) % nranks == rank) mine.push_back(i);
+  ParticleSet<D> out(Index(mine.size()));
+  auto ox = Kokkos::create_mirror_view(out.x);
+  auto ou = Kokkos::create_mirror_view(out.u);
+  auto ok = Kokkos::create_mirror_view(out.kind);
+  auto oi = Kokkos::create_mirror_view(out.id);
+  for (size_t s = 0; s < mine.size(); ++s) {
+    for (int k = 0; k < D; ++k) {
+      ox(s, k) = x(mine[s], k);
+      ou(s, k) = u(mine[s], k);
+    }
+    ok(s) = kind(mine[s]);
+    oi(s) = id(mine[s]);
+  }
+  Kokkos::deep_copy(out.x, ox);
+  Kokkos::deep_copy(out.u, ou);
+  Kokkos::deep_copy(out.kind, ok);
+  Kokkos::deep_copy(out.id, oi);
+  return out;
+}
 
 std::string fmt(double v, int prec = 6) {
   std::ostringstream os;
@@ -86,6 +125,14 @@ struct Simulation<D>::Impl {
   std::vector<std::vector<double>> probe_values;
   int snapshot_count = 0;
 
+  // MPI: one rank, or a domain decomposition with ghosts (packages/parallel)
+  MPI_Comm mpi = MPI_COMM_SELF;
+  int rank = 0, nranks = 1;
+  bool root = true;  ///< rank 0 writes the logs, the summary and the console
+  std::unique_ptr<Decomposition<D>> dec;
+  double repartition_imbalance = 1.1;
+  long long repartitions = 0, migrated = 0;
+
   Timers timers;
   RunSummary summary;
   double t = 0.0;
@@ -98,6 +145,9 @@ struct Simulation<D>::Impl {
   PressureSystem last_system;
 
   void setup(RCP<const Teuchos::Comm<int>> comm);
+  void distribute(bool reorder);
+  void refresh_motion();
+  void refresh(const View<double*>& v) const;
   void write_parameters() const;
   double choose_dt() const;
   void advance(double dt);
@@ -118,6 +168,10 @@ struct Simulation<D>::Impl {
 
 template <int D>
 void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
+  mpi = raw_mpi_comm(comm);
+  rank = comm->getRank();
+  nranks = comm->getSize();
+  root = rank == 0;
   case_name = params->get<std::string>("Case Name");
   rho = params->sublist("Fluid").get<double>("Density");
   ParameterList& scene_list = params->sublist("Scene");
@@ -125,6 +179,8 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
   gravity = Gravity::from_parameters(scene_list.sublist("Gravity"));
   scheme = Scheme::from_parameters(params->sublist("Scheme"), scene.d0);
   ops = std::make_unique<Operators<D>>(scheme, scene.d0);
+  if (nranks > 1)
+    ops->set_parallel([this](double v) { return global_min(mpi, v); }, [this](const View<double*>& v) { refresh(v); });
   linear_solver = std::make_unique<LinearSolver>(comm, params->sublist("Linear Solver"));
 
   const ParameterList& time = params->sublist("Time");
@@ -142,12 +198,26 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
   out_dir = out.get<std::string>("Directory");
   snapshot_interval = out.get<double>("Snapshot Interval");
   progress_interval = out.get<double>("Progress Interval");
-  fs::create_directories(out_dir / "snapshots");
+  if (root) fs::create_directories(out_dir / "snapshots");
+  MPI_Barrier(mpi);  // every rank writes snapshots into it
   probes = read_probes<D>(params->sublist("Probes"), scene.d0, scene.tank_lo[D - 1],
                           scene.tank_lo[D - 1] + scene.tank_size[D - 1]);
 
   const HostParticles host = build_particles(scene, D, scheme.max_radius());
   ps = to_particle_set<D>(host);
+  if (nranks > 1) {
+    // Every rank builds the same lattice and keeps every nranks-th particle; Zoltan2 then cuts space and the
+    // particles move to the ranks that own their boxes.
+    const ParameterList& par = params->sublist("Parallel");
+    DecompositionSettings ds;
+    ds.fluid_weight = par.get<double>("Fluid Weight");
+    ds.solid_weight = par.get<double>("Solid Weight");
+    ds.zoltan_imbalance = par.get<double>("Cut Tolerance");
+    repartition_imbalance = par.get<double>("Repartition Imbalance");
+    dec = std::make_unique<Decomposition<D>>(comm, ds);
+    ps = every_nth(ps, rank, nranks);
+    dec->partition(ps);
+  }
   summary.particles = host.size();
   summary.fluid = host.count(Kind::Fluid);
   summary.wall = host.count(Kind::Wall);
@@ -158,6 +228,8 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
   grad = View<double* [D]>("mpsflow::Simulation::grad", n);
   rhs = View<double*>("mpsflow::Simulation::rhs", n);
 
+  probe_values.resize(probes.size());  // every rank samples (collectively); rank 0 writes
+  if (!root) return;  // rank 0 alone writes the index, the logs and the console
   xdmf = std::make_unique<io::XdmfIndex>((out_dir / "particles.xdmf").string());
   step_log.open(out_dir / "steps.csv");
   step_log << "step,time,dt,ppe_iterations,ppe_residual,ppe_converged,unknowns,dirichlet,pinned_clusters,"
@@ -166,7 +238,6 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
   probe_csv << "time";
   for (const auto& p : probes) probe_csv << "," << p.name;
   probe_csv << "\n";
-  probe_values.resize(probes.size());
   write_parameters();
 
   std::cout << "mpsflow: case \"" << case_name << "\", " << D << "D, scheme " << scheme.name() << ", d0 = "
@@ -176,7 +247,8 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
             << "  n0 = " << ops->constants().n0_number_density << ", lambda0 = " << ops->constants().lambda0_laplacian
             << " m^2, PPE solver: " << linear_solver->description() << "\n"
             << "  Kokkos execution space: " << ExecSpace::name() << " with " << ExecSpace::concurrency()
-            << " threads\n  output: " << out_dir.string() << "\n";
+            << " threads" << (nranks > 1 ? " on each of " + std::to_string(nranks) + " MPI ranks" : std::string())
+            << "\n  output: " << out_dir.string() << "\n";
 }
 
 namespace {
@@ -211,7 +283,7 @@ double Simulation<D>::Impl::choose_dt() const {
   // A fluid particle with no neighbour at the last step (n = 0: a lone droplet in flight) interacts with
   // nothing and does not limit dt; it would otherwise hold the whole flow to its ballistic speed.
   Kokkos::parallel_reduce(
-      "mpsflow::Simulation::max_speed", RangePolicy(0, ps.size()),
+      "mpsflow::Simulation::max_speed", RangePolicy(0, ps.num_owned),
       KOKKOS_LAMBDA(const int i, double& m) {
         if (kind(i) != kind_id(Kind::Fluid) || (step_ > 0 && nd(i) == 0.0)) return;
         double s = 0.0;
@@ -219,19 +291,52 @@ double Simulation<D>::Impl::choose_dt() const {
         m = s > m ? s : m;
       },
       Kokkos::Max<double>(umax2));
+  umax2 = global_max(mpi, umax2);
   double dt = dt_max;
   if (umax2 > 0.0) dt = std::min(dt, courant_number * scene.d0 / std::sqrt(umax2));
   if (scheme.viscosity && scheme.nu > 0.0) dt = std::min(dt, 0.2 * scene.d0 * scene.d0 / scheme.nu);
   if (dt < dt_min)
-    throw std::runtime_error("blow-up at step " + std::to_string(step) + " (t = " + fmt(t) + " s): the Courant time step " +
+    throw CollectiveError("blow-up at step " + std::to_string(step) + " (t = " + fmt(t) + " s): the Courant time step " +
                              fmt(dt, 3) + " s fell below Time/Minimum Time Step = " + fmt(dt_min, 3) +
                              " s (max fluid speed " + fmt(std::sqrt(umax2), 3) + " m/s)");
   return dt;
 }
 
+/// Several ranks: particles that left their rank's box move to its owner, space is cut anew when the load
+/// is out of balance, the owned particles are reordered by cell (every Reorder Interval steps), then every
+/// rank takes ghost copies of the particles within the largest kernel radius of its box: exactly the
+/// particles any owned particle can interact with at these positions. One rank: the reordering alone.
+template <int D>
+void Simulation<D>::Impl::distribute(bool reorder) {
+  if (dec) {
+    migrated += dec->migrate(ps);
+    if (dec->imbalance(ps) > repartition_imbalance) {
+      migrated += dec->partition(ps);
+      ++repartitions;
+    }
+  }
+  if (reorder) search.sort_by_cell(ps, scheme.max_radius());
+  if (dec) dec->build_ghosts(ps, scheme.max_radius());
+  const Index n = ps.size();
+  if (grad.extent(0) != size_t(n)) grad = View<double* [D]>("mpsflow::Simulation::grad", n);
+  if (rhs.extent(0) != size_t(n)) rhs = View<double*>("mpsflow::Simulation::rhs", n);
+}
+
+/// The ghosts' positions and velocities from their owners (after an owned update that a pair kernel reads).
+template <int D>
+void Simulation<D>::Impl::refresh_motion() {
+  if (!dec) return;
+  dec->refresh(ps.x, ps.num_owned);
+  dec->refresh(ps.u, ps.num_owned);
+}
+
+template <int D>
+void Simulation<D>::Impl::refresh(const View<double*>& v) const {
+  if (dec) dec->refresh(v, ps.num_owned);
+}
+
 template <int D>
 void Simulation<D>::Impl::advance(double dt) {
-  const Index n = ps.size();
   const double t_next = t + dt;
   const double gf = gravity.factor(t_next);  // the pressure of this step balances g(t^{n+1})
   double g[D];
@@ -242,8 +347,8 @@ void Simulation<D>::Impl::advance(double dt) {
   View<double* [D]> acc;  // viscous acceleration: only allocated and computed when the case enables it
   const bool viscous = scheme.viscosity;
   if (viscous) {
-    search.sort_by_cell(ps, scheme.max_radius());
-    acc = View<double* [D]>("mpsflow::Simulation::acc", n);  // sorted order
+    distribute(true);  // the lists below are built at r^n: reorder for them whatever the interval
+    acc = View<double* [D]>("mpsflow::Simulation::acc", ps.size());  // sorted order
     const NeighborList nl = search.build(ps, scheme.max_radius(), skip_idle_solids);
     timers.charge(Component::Neighbor);
     ops->add_viscous_acceleration(ps, nl, acc);
@@ -252,7 +357,7 @@ void Simulation<D>::Impl::advance(double dt) {
     auto x = ps.x;
     auto u = ps.u;
     const auto kind = ps.kind;
-    Kokkos::parallel_for("mpsflow::Simulation::explicit", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+    Kokkos::parallel_for("mpsflow::Simulation::explicit", RangePolicy(0, ps.num_owned), KOKKOS_LAMBDA(const int i) {
       if (kind(i) != kind_id(Kind::Fluid)) return;
       for (int k = 0; k < D; ++k) {
         u(i, k) += dt * (g[k] + (viscous ? acc(i, k) : 0.0));
@@ -262,13 +367,15 @@ void Simulation<D>::Impl::advance(double dt) {
   }
   timers.charge(Component::Operators);
 
-  // 2. neighbours at r*, n*, free surface
-  if (step % reorder_interval == 0) search.sort_by_cell(ps, scheme.max_radius());
+  // 2. particles to their ranks and ghosts at r*; neighbours, n*, free surface
+  distribute(step % reorder_interval == 0);
+  const Index n = ps.size();
   const NeighborList nl = search.build(ps, scheme.max_radius(), skip_idle_solids);
   timers.charge(Component::Neighbor);
   ops->number_density(ps, nl, ps.n);
+  refresh(ps.n);  // a ghost's own neighbours reach beyond the halo: its owner's value
   const auto& c = ops->constants();
-  View<int*> role =
+  View<int*> role =  // a ghost's role from its owner's n*: its owner's role
       PressurePoisson<D>::classify(ps, ps.n, scheme.beta * c.n0_number_density, scheme.walls_in_ppe);
 
   // 3. source: b = -s with A = -L
@@ -297,8 +404,20 @@ void Simulation<D>::Impl::advance(double dt) {
   // 4. PPE
   const LaplacianCoefficient a_of = ops->laplacian_coefficient();
   int sweeps = 0;
-  const int pinned = PressurePoisson<D>::pin_isolated_clusters(ps, nl, a_of, role, &sweeps);
-  PressureSystem sys = PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs);
+  int pinned = 0;
+  View<double*> row_gid;
+  long long row_offset = 0;
+  if (!dec) {
+    pinned = PressurePoisson<D>::pin_isolated_clusters(ps, nl, a_of, role, &sweeps);
+  } else {
+    // A cluster split over two ranks is one cluster; the pinned particle's ghosts become Dirichlet too.
+    pinned = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
+        ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &sweeps);
+    dec->refresh(role, ps.num_owned);
+    row_offset = PressurePoisson<D>::number_rows_across_ranks(
+        ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, row_gid);
+  }
+  PressureSystem sys = PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset);
   sys.pinned_clusters = pinned;
   sys.cluster_sweeps = sweeps;
   timers.charge(Component::Assembly);
@@ -308,6 +427,7 @@ void Simulation<D>::Impl::advance(double dt) {
   timers.add(Component::Solve, last_solve.solve_seconds);
   timers.mark();
   PressurePoisson<D>::scatter(sys, ps.p);
+  refresh(ps.p);
   last_system = sys;
   if (!last_solve.converged) {
     std::ostringstream os;
@@ -315,14 +435,15 @@ void Simulation<D>::Impl::advance(double dt) {
        << " iterations, relative residual " << last_solve.relative_residual << " (" << linear_solver->description()
        << ")";
     if (!last_solve.message.empty()) os << "; " << last_solve.message;
-    if (linear_solver->stop_on_failure())
-      throw std::runtime_error(os.str() + "; set \"Linear Solver/On Failure\" = continue to go on");
-    std::cerr << "warning: " << os.str() << "\n";
+    if (linear_solver->stop_on_failure())  // the solve is global: every rank stops here
+      throw CollectiveError(os.str() + "; set \"Linear Solver/On Failure\" = continue to go on");
+    if (root) std::cerr << "warning: " << os.str() << "\n";
   }
 
   // 5. correction, fluid only: u = u* - dt/rho grad p, r = r* + dt (u - u*)
   ops->extrapolate_solid_pressure(ps, nl, g, rho,
                                   scheme.walls_in_ppe ? (1 << kind_id(Kind::Dummy)) : (kAllKinds & ~kFluidOnly));
+  refresh(ps.p);  // the ghost solids' extrapolated pressures, from their owners' fluid
   ops->gradient(ps, ps.p, nl, kAllKinds, kFluidOnly, grad);
   {
     auto x = ps.x;
@@ -330,7 +451,7 @@ void Simulation<D>::Impl::advance(double dt) {
     const auto kind = ps.kind;
     const auto gr = grad;
     const double s = dt / rho;
-    Kokkos::parallel_for("mpsflow::Simulation::correct", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+    Kokkos::parallel_for("mpsflow::Simulation::correct", RangePolicy(0, ps.num_owned), KOKKOS_LAMBDA(const int i) {
       if (kind(i) != kind_id(Kind::Fluid)) return;
       for (int k = 0; k < D; ++k) {
         const double du = -s * gr(i, k);
@@ -339,11 +460,19 @@ void Simulation<D>::Impl::advance(double dt) {
       }
     });
   }
-  if (scheme.collision)
+  // The pair kernels below read their neighbours' positions and velocities as the previous kernel left them.
+  if (scheme.collision) {
+    refresh_motion();
     ops->collide(ps, nl, scheme.collision_distance, scheme.collision_wall_distance, scheme.restitution, dt);
-  if (scheme.stabilization) ops->stabilize(ps, nl, scheme.stabilization_distance, dt);
-  if (scheme.shifting)
+  }
+  if (scheme.stabilization) {
+    refresh_motion();
+    ops->stabilize(ps, nl, scheme.stabilization_distance, dt);
+  }
+  if (scheme.shifting) {
+    refresh_motion();
     ops->shift(ps, nl, scheme.shifting_coefficient, scheme.shifting_max, dt, scheme.beta * c.n0_number_density);
+  }
   timers.charge(Component::Operators);
   t = t_next;
   ++step;
@@ -361,6 +490,7 @@ void Simulation<D>::Impl::remove_escaped() {
     lo[k] = scene.tank_lo[k];
     hi[k] = scene.tank_lo[k] + scene.tank_size[k];
   }
+  ps.num_ghost = 0;  // the step is over: ghosts are rebuilt at the next one, and only owned particles leave
   View<int*> drop("mpsflow::Simulation::escaped", ps.size());
   int count = 0;
   Kokkos::parallel_reduce(
@@ -376,10 +506,7 @@ void Simulation<D>::Impl::remove_escaped() {
       },
       count);
   if (count == 0) return;
-  escaped += NeighborSearch<D>::remove(ps, drop);
-  const Index n = ps.size();
-  grad = View<double* [D]>("mpsflow::Simulation::grad", n);
-  rhs = View<double*>("mpsflow::Simulation::rhs", n);
+  escaped += NeighborSearch<D>::remove(ps, drop);  // this rank's; the summary sums over the ranks
 }
 
 template <int D>
@@ -398,7 +525,7 @@ void Simulation<D>::Impl::check_state() const {
   const double rim = scene.tank_lo[D - 1] + scene.tank_size[D - 1];
   long long bad = -1;
   Kokkos::parallel_reduce(
-      "mpsflow::Simulation::check", RangePolicy(0, ps.size()),
+      "mpsflow::Simulation::check", RangePolicy(0, ps.num_owned),
       KOKKOS_LAMBDA(const int i, long long& b) {
         bool ok = Kokkos::Experimental::isfinite(p(i));
         for (int k = 0; k < D; ++k) ok = ok && Kokkos::Experimental::isfinite(x(i, k)) && Kokkos::Experimental::isfinite(u(i, k));
@@ -410,7 +537,8 @@ void Simulation<D>::Impl::check_state() const {
         if (!ok && (b < 0 || i < b)) b = i;
       },
       Kokkos::Min<long long>(bad));
-  if (bad >= 0 && bad < ps.size()) {
+  std::string problem;
+  if (bad >= 0 && bad < ps.num_owned) {
     auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
     auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.p);
     auto hid = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.id);
@@ -418,26 +546,26 @@ void Simulation<D>::Impl::check_state() const {
     os << "blow-up at step " << step << " (t = " << t << " s): particle id " << hid(bad) << " at (";
     for (int k = 0; k < D; ++k) os << (k ? ", " : "") << hx(bad, k);
     os << ") with p = " << hp(bad) << " is non-finite or has left the tank through a wall";
-    throw std::runtime_error(os.str());
+    problem = os.str();
   }
+  problem = first_error(mpi, problem);
+  if (!problem.empty()) throw CollectiveError(problem);
 }
 
 template <int D>
 void Simulation<D>::Impl::sample_probes() {
   probe_time.push_back(t);
+  for (size_t k = 0; k < probes.size(); ++k) probe_values[k].push_back(sample_probe<D>(ps, probes[k], mpi));
+  if (!root) return;
   probe_csv << std::setprecision(8) << t;
-  for (size_t k = 0; k < probes.size(); ++k) {
-    const double v = sample_probe<D>(ps, probes[k]);
-    probe_values[k].push_back(v);
-    probe_csv << "," << std::setprecision(10) << v;
-  }
+  for (size_t k = 0; k < probes.size(); ++k) probe_csv << "," << std::setprecision(10) << probe_values[k].back();
   probe_csv << "\n";
   probe_csv.flush();
 }
 
 template <int D>
 void Simulation<D>::Impl::write_snapshot() {
-  const size_t n = ps.size();
+  const size_t n = ps.num_owned;  // every rank its own particles, in one file (ids say which is which)
   auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
   auto hu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
   auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.p);
@@ -460,17 +588,21 @@ void Simulation<D>::Impl::write_snapshot() {
   }
   char name[64];
   std::snprintf(name, sizeof(name), "snapshots/particles_%05d.h5", snapshot_count++);
-  io::write_hdf5((out_dir / name).string(), {pos, vel, pr, nd, kind, id}, t, step);
-  xdmf->add(t, name, n);
+  io::write_hdf5_collective((out_dir / name).string(), mpi, {pos, vel, pr, nd, kind, id}, t, step);
+  const long long total = global_sum(mpi, (long long)n);
+  if (root) xdmf->add(t, name, size_t(total));
 }
 
 template <int D>
 void Simulation<D>::Impl::log_step(double dt, double wall) {
+  const FluidMotion m = fluid_motion();  // collective
+  const long long unknowns = global_sum(mpi, (long long)last_system.num_unknowns);
+  const long long dirichlet = global_sum(mpi, (long long)last_system.num_dirichlet);
+  if (!root) return;
   step_log << step << "," << std::setprecision(8) << t << "," << dt << "," << last_solve.iterations << ","
            << std::setprecision(4) << last_solve.relative_residual << "," << int(last_solve.converged) << ","
-           << last_system.num_unknowns << "," << last_system.num_dirichlet << "," << last_system.pinned_clusters;
+           << unknowns << "," << dirichlet << "," << last_system.pinned_clusters;
   for (int c = 0; c < Timers::N; ++c) step_log << "," << std::setprecision(4) << timers.step(Component(c));
-  const FluidMotion m = fluid_motion();
   step_log << "," << wall << "," << m.count << "," << std::setprecision(6) << m.rms_speed << "," << m.max_speed << "\n";
 }
 
@@ -482,7 +614,7 @@ typename Simulation<D>::Impl::FluidMotion Simulation<D>::Impl::fluid_motion() co
   double sum2 = 0.0, max2 = 0.0;
   long long count = 0;
   Kokkos::parallel_reduce(
-      "mpsflow::Simulation::fluid_motion", RangePolicy(0, ps.size()),
+      "mpsflow::Simulation::fluid_motion", RangePolicy(0, ps.num_owned),
       KOKKOS_LAMBDA(const int i, double& s, double& m, long long& c) {
         if (kind(i) != kind_id(Kind::Fluid)) return;
         double q = 0.0;
@@ -492,11 +624,15 @@ typename Simulation<D>::Impl::FluidMotion Simulation<D>::Impl::fluid_motion() co
         ++c;
       },
       sum2, Kokkos::Max<double>(max2), count);
+  sum2 = global_sum(mpi, sum2);
+  max2 = global_max(mpi, max2);
+  count = global_sum(mpi, count);
   return {count, count ? std::sqrt(sum2 / count) : 0.0, std::sqrt(max2)};
 }
 
 template <int D>
 void Simulation<D>::Impl::write_probe_hdf5() const {
+  if (!root) return;
   std::vector<io::Dataset> sets;
   io::Dataset time{"time", probe_time.size(), 1};
   time.doubles = probe_time;
@@ -511,12 +647,22 @@ void Simulation<D>::Impl::write_probe_hdf5() const {
 
 template <int D>
 void Simulation<D>::Impl::write_summary() const {
+  // Collective part: the totals over the ranks and each rank's own share and timers.
+  const long long escaped_all = global_sum(mpi, escaped);
+  const auto kind_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.kind);
+  double fluid_here = 0.0;
+  for (Index i = 0; i < ps.num_owned; ++i) fluid_here += kind_h(i) == kind_id(Kind::Fluid);
+  const std::vector<double> owned_of = all_gather(mpi, double(ps.num_owned));
+  const std::vector<double> fluid_of = all_gather(mpi, fluid_here);
+  std::vector<std::vector<double>> seconds_of(Timers::N);
+  for (int c = 0; c < Timers::N; ++c) seconds_of[c] = all_gather(mpi, timers.total(Component(c)));
+  if (!root) return;
   std::ofstream os(out_dir / "summary.json");
   os << std::setprecision(8) << "{\n"
      << "  \"case\": \"" << json_escape(case_name) << "\",\n  \"dimension\": " << D << ",\n  \"scheme\": \"" << scheme.name()
      << "\",\n  \"linear_solver\": \"" << json_escape(linear_solver->description()) << "\",\n  \"status\": \""
      << json_escape(summary.status)
-     << "\",\n  \"escaped_particles\": " << escaped << ",\n  \"steps\": " << summary.steps << ",\n  \"end_time\": " << summary.end_time
+     << "\",\n  \"escaped_particles\": " << escaped_all << ",\n  \"steps\": " << summary.steps << ",\n  \"end_time\": " << summary.end_time
      << ",\n  \"wall_seconds\": " << summary.wall_seconds << ",\n  \"particles\": {\"total\": " << summary.particles
      << ", \"fluid\": " << summary.fluid << ", \"wall\": " << summary.wall << ", \"dummy\": " << summary.dummy
      << "},\n  \"ppe_iterations\": {\"total\": " << summary.ppe_iterations << ", \"max\": "
@@ -526,7 +672,17 @@ void Simulation<D>::Impl::write_summary() const {
   for (int c = 0; c < Timers::N; ++c)
     os << (c ? ", " : "") << "\"" << component_name(Component(c)) << "\": " << timers.total(Component(c));
   os << "},\n  \"threads\": " << ExecSpace::concurrency() << ",\n  \"execution_space\": \"" << ExecSpace::name()
-     << "\"\n}\n";
+     << "\",\n  \"ranks\": " << nranks << ",\n  \"repartitions\": " << repartitions
+     << ",\n  \"per_rank\": [";
+  // Rank 0's timers are the ones above and in steps.csv; each rank's, with the particles it owns at the end:
+  for (int r = 0; r < nranks; ++r) {
+    os << (r ? ",\n    " : "\n    ") << "{\"rank\": " << r << ", \"owned_particles\": " << (long long)owned_of[r]
+       << ", \"owned_fluid\": " << (long long)fluid_of[r] << ", \"seconds\": {";
+    for (int c = 0; c < Timers::N; ++c)
+      os << (c ? ", " : "") << "\"" << component_name(Component(c)) << "\": " << seconds_of[c][r];
+    os << "}}";
+  }
+  os << "\n  ]\n}\n";
 }
 
 template <int D>
@@ -585,10 +741,12 @@ RunSummary Simulation<D>::run() {
       s.summary.ppe_iterations += s.last_solve.iterations;
       s.summary.max_ppe_iterations = std::max(s.summary.max_ppe_iterations, s.last_solve.iterations);
       s.log_step(dt, std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count());
-      if (g_stop_signal)
-        throw std::runtime_error("interrupted by signal " + std::to_string(int(g_stop_signal)) + " at step " +
-                                 std::to_string(s.step) + " (t = " + fmt(s.t) + " s)");
-      if (elapsed() - last_progress >= s.progress_interval) {
+      // A signal on any rank stops every rank at the end of this step.
+      const int stop = s.nranks > 1 ? global_max(s.mpi, int(g_stop_signal)) : int(g_stop_signal);
+      if (stop)
+        throw CollectiveError("interrupted by signal " + std::to_string(stop) + " at step " + std::to_string(s.step) +
+                              " (t = " + fmt(s.t) + " s)");
+      if (s.root && elapsed() - last_progress >= s.progress_interval) {
         last_progress = elapsed();
         const double frac = s.t / s.end_time;
         std::cout << "  step " << s.step << "  t = " << fmt(s.t, 5) << " / " << s.end_time << " s ("
@@ -598,13 +756,25 @@ RunSummary Simulation<D>::run() {
       }
     }
   } catch (const std::exception& e) {
+    if (s.nranks > 1 && !dynamic_cast<const CollectiveError*>(&e)) {
+      // Only this rank failed; the others wait in a collective call and cannot write the state with it.
+      // stderr itself: the app silences std::cerr on every rank but 0.
+      std::fprintf(stderr,
+                   "mpsflow: rank %d of %d failed at step %lld (t = %g s): %s\n  aborting every rank; %s holds the "
+                   "snapshots and logs up to the last completed step\n",
+                   s.rank, s.nranks, s.step + 1, s.t, e.what(), s.out_dir.string().c_str());
+      std::fflush(stderr);
+      MPI_Abort(s.mpi, 1);
+    }
     finish(std::string("failed: ") + e.what());
-    std::cerr << "mpsflow: run failed: " << e.what() << "\n  the last state, probes and summary are in "
-              << s.out_dir.string() << "\n";
+    if (s.root)
+      std::cerr << "mpsflow: run failed: " << e.what() << "\n  the last state, probes and summary are in "
+                << s.out_dir.string() << "\n";
     throw;
   }
   finish("completed");
-  std::cout << "mpsflow: completed " << s.step << " steps to t = " << s.t << " s in " << fmt(s.summary.wall_seconds, 4)
+  if (s.root)
+    std::cout << "mpsflow: completed " << s.step << " steps to t = " << s.t << " s in " << fmt(s.summary.wall_seconds, 4)
             << " s (" << fmt(s.summary.particle_steps_per_second, 3) << " particle-steps/s, mean PPE iterations "
             << fmt(s.step ? double(s.summary.ppe_iterations) / s.step : 0.0, 3) << ")\n";
   return s.summary;
