@@ -54,14 +54,12 @@ class PressurePoisson {
     return role;
   }
 
-  /// Finds the connected clusters of unknowns (coupled by a(r) > 0) and, for each that touches no
-  /// Dirichlet particle, turns its lowest-index particle into a Dirichlet particle (p = 0), which makes
-  /// the matrix nonsingular and leaves it symmetric. Returns the number of clusters pinned.
-  static int pin_isolated_clusters(const ParticleSet<D>& ps, const NeighborList& nl, const LaplacianCoefficient& a_of,
-                                   View<int*> role, int* sweeps_out = nullptr) {
+  /// The connected clusters of unknowns (coupled by a(r) > 0) among all particles of `ps`: label(i) = the lowest
+  /// index of i's cluster (-1 for a non-unknown), touches(i) = 1 where i has a Dirichlet neighbour. Returns the
+  /// sweeps taken.
+  static int label_clusters(const ParticleSet<D>& ps, const NeighborList& nl, const LaplacianCoefficient& a_of,
+                            const View<int*>& role, View<int*> label, View<int*> touches) {
     const Index n = ps.size();
-    View<int*> label("mpsflow::PPE::cluster_label", n);
-    View<int*> touches("mpsflow::PPE::touches_dirichlet", n);
     const auto x = ps.x;
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
@@ -106,6 +104,19 @@ class PressurePoisson {
           },
           changed);
     }
+    return sweeps;
+  }
+
+  /// Finds the connected clusters of unknowns (coupled by a(r) > 0) and, for each that touches no
+  /// Dirichlet particle, turns its lowest-index particle into a Dirichlet particle (p = 0), which makes
+  /// the matrix nonsingular and leaves it symmetric. Returns the number of clusters pinned.
+  static int pin_isolated_clusters(const ParticleSet<D>& ps, const NeighborList& nl, const LaplacianCoefficient& a_of,
+                                   View<int*> role, int* sweeps_out = nullptr) {
+    const Index n = ps.size();
+    View<int*> label("mpsflow::PPE::cluster_label", n);
+    View<int*> touches("mpsflow::PPE::touches_dirichlet", n);
+    const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
+    const int sweeps = label_clusters(ps, nl, a_of, role, label, touches);
     View<int*> has_dirichlet("mpsflow::PPE::cluster_has_dirichlet", n);
     Kokkos::parallel_for("mpsflow::PPE::cluster_dirichlet", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       if (role(i) == U && touches(i)) Kokkos::atomic_fetch_max(&has_dirichlet(label(i)), 1);
@@ -125,70 +136,58 @@ class PressurePoisson {
   }
 
   /// Several ranks: the same pinning for clusters that cross rank boundaries, through the ghosts (whose
-  /// roles the caller has made their owners'). A cluster's label is the lowest global particle id in it and
-  /// it touches a Dirichlet particle if any of its particles does; both spread by local sweeps over the owned
-  /// particles, then a ghost refresh, until no rank changes anything. The particle whose id is its cluster's
-  /// label pins the cluster, on its owner. `refresh(v)` brings the owners' values of v to the ghosts
-  /// (collective); `comm` reduces. Returns the clusters pinned over all ranks; on one rank (no ghosts) it
-  /// pins the same particle as the one-rank form when ids follow the index order.
+  /// roles the caller has made their owners'). Each rank labels the clusters it sees (its owned particles, its
+  /// ghosts, every pair among them: label_clusters, pointer jumping); each local cluster carries the lowest
+  /// global particle id among its members and whether any member touches a Dirichlet particle. Then rounds:
+  /// every owned particle lends its cluster's pair of values to its ghost copies (`refresh`), and each cluster
+  /// takes the lowest id and any touch among its ghosts' values, until no rank changes anything - one round
+  /// per rank boundary a cluster crosses, plus one. A cluster that touches no Dirichlet particle is pinned at
+  /// its lowest-id particle, on that particle's owner. `refresh(v)` brings the owners' values of v to the
+  /// ghosts (collective); `comm` reduces. On one rank (a no-op refresh) it is the one-rank pinning with the
+  /// lowest id in place of the lowest index, so 1 and N ranks pin the same particle. Returns the clusters
+  /// pinned over all ranks; rounds_out gets the rounds.
   template <class Refresh>
   static int pin_isolated_clusters_across_ranks(const ParticleSet<D>& ps, const NeighborList& nl,
                                                 const LaplacianCoefficient& a_of, View<int*> role, MPI_Comm comm,
                                                 const Refresh& refresh, int* rounds_out = nullptr) {
     const Index n = ps.size(), owned = ps.num_owned;
-    View<double*> label("mpsflow::PPE::cluster_label_global", n);
-    View<double*> touch("mpsflow::PPE::cluster_touches_global", n);
-    const auto x = ps.x;
-    const auto id = ps.id;
-    const auto off = nl.offsets;
-    const auto nb = nl.neighbors;
+    View<int*> cluster("mpsflow::PPE::local_cluster", n);
+    View<int*> touches("mpsflow::PPE::touches_dirichlet", n);
+    label_clusters(ps, nl, a_of, role, cluster, touches);
     const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
     const double none = 1e300;
-    Kokkos::parallel_for("mpsflow::PPE::cluster_init_global", RangePolicy(0, owned), KOKKOS_LAMBDA(const int i) {
-      label(i) = role(i) == U ? double(id(i)) : none;
-      double t = 0.0;
-      if (role(i) == U)
-        for (int k = off(i); k < off(i + 1); ++k) {
-          const int j = nb(k);
-          const Vec<D> r = difference<D>(x, i, j);
-          if (role(j) == B && a_of(Kokkos::Experimental::sqrt(dot(r, r))) > 0.0) t = 1.0;
-        }
-      touch(i) = t;
+    // Per local cluster, at its representative (its lowest local index): lowest global id, any touch.
+    View<double*> cl("mpsflow::PPE::cluster_lowest_id", n);
+    View<double*> ct("mpsflow::PPE::cluster_touch", n);
+    Kokkos::deep_copy(cl, none);
+    const auto id = ps.id;
+    Kokkos::parallel_for("mpsflow::PPE::cluster_values", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+      if (role(i) != U) return;
+      Kokkos::atomic_fetch_min(&cl(cluster(i)), double(id(i)));
+      // A ghost's list misses its neighbours beyond the halo, but a touch it sees is real.
+      if (touches(i)) Kokkos::atomic_fetch_max(&ct(cluster(i)), 1.0);
     });
-    refresh(label);
-    refresh(touch);
+    View<double*> pl("mpsflow::PPE::lent_id", n);
+    View<double*> pt("mpsflow::PPE::lent_touch", n);
     int rounds = 0;
     for (;;) {
       ++rounds;
+      Kokkos::parallel_for("mpsflow::PPE::cluster_lend", RangePolicy(0, owned), KOKKOS_LAMBDA(const int i) {
+        pl(i) = role(i) == U ? cl(cluster(i)) : none;
+        pt(i) = role(i) == U ? ct(cluster(i)) : 0.0;
+      });
+      refresh(pl);
+      refresh(pt);
       int changed_here = 0;
-      for (int local = 1; local > 0;) {  // sweeps until this rank's owned particles settle
-        local = 0;
-        Kokkos::parallel_reduce(
-            "mpsflow::PPE::cluster_sweep_global", RangePolicy(0, owned),
-            KOKKOS_LAMBDA(const int i, int& c) {
-              if (role(i) != U) return;
-              double m = label(i), t = touch(i);
-              for (int k = off(i); k < off(i + 1); ++k) {
-                const int j = nb(k);
-                if (role(j) != U) continue;
-                const Vec<D> r = difference<D>(x, i, j);
-                if (a_of(Kokkos::Experimental::sqrt(dot(r, r))) <= 0.0) continue;
-                const double lj = Kokkos::atomic_fetch_add(&label(j), 0.0);
-                const double tj = Kokkos::atomic_fetch_add(&touch(j), 0.0);
-                if (lj < m) m = lj;
-                if (tj > t) t = tj;
-              }
-              if (m < label(i) || t > touch(i)) {
-                Kokkos::atomic_fetch_min(&label(i), m);
-                Kokkos::atomic_fetch_max(&touch(i), t);
-                ++c;
-              }
-            },
-            local);
-        changed_here += local;
-      }
-      refresh(label);
-      refresh(touch);
+      Kokkos::parallel_reduce(
+          "mpsflow::PPE::cluster_merge", RangePolicy(owned, n),
+          KOKKOS_LAMBDA(const int i, int& c) {
+            if (role(i) != U) return;
+            const int r = cluster(i);
+            if (pl(i) < Kokkos::atomic_fetch_min(&cl(r), pl(i))) ++c;
+            if (pt(i) > Kokkos::atomic_fetch_max(&ct(r), pt(i))) ++c;
+          },
+          changed_here);
       int changed = 0;
       MPI_Allreduce(&changed_here, &changed, 1, MPI_INT, MPI_SUM, comm);
       if (changed == 0) break;
@@ -197,7 +196,7 @@ class PressurePoisson {
     Kokkos::parallel_reduce(
         "mpsflow::PPE::cluster_pin_global", RangePolicy(0, owned),
         KOKKOS_LAMBDA(const int i, int& c) {
-          if (role(i) == U && label(i) == double(id(i)) && touch(i) == 0.0) {
+          if (role(i) == U && ct(cluster(i)) == 0.0 && cl(cluster(i)) == double(id(i))) {
             role(i) = B;
             ++c;
           }

@@ -407,13 +407,11 @@ void Simulation<D>::Impl::advance(double dt) {
   int pinned = 0;
   View<double*> row_gid;
   long long row_offset = 0;
-  if (!dec) {
-    pinned = PressurePoisson<D>::pin_isolated_clusters(ps, nl, a_of, role, &sweeps);
-  } else {
-    // A cluster split over two ranks is one cluster; the pinned particle's ghosts become Dirichlet too.
-    pinned = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
-        ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &sweeps);
-    dec->refresh(role, ps.num_owned);
+  // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
+  pinned = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
+      ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &sweeps);
+  if (dec) {
+    dec->refresh(role, ps.num_owned);  // the pinned particle's ghosts are Dirichlet too
     row_offset = PressurePoisson<D>::number_rows_across_ranks(
         ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, row_gid);
   }
