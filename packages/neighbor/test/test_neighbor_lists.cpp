@@ -5,6 +5,7 @@
 #include <iterator>
 #include <random>
 #include <set>
+#include <stdexcept>
 #include <vector>
 
 #include "TestSupport.hpp"
@@ -136,6 +137,42 @@ void idle_solids() {
                                             " solids skipped, none with fluid in reach");
 }
 
+/// A runaway particle (1e7 m away): unbounded, the grid would need ~(1e7 / radius)^D cells and the search
+/// refuses; bounded to the set's box plus a margin, the grid stays small and the lists still equal brute force
+/// (the runaway sits in an edge cell, alone within the radius).
+template <int D>
+void runaway() {
+  const int n_side = D == 3 ? 10 : 30;
+  ParticleSet<D> ps = make_set<D>(false, n_side, 11);
+  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+  x(0, D - 1) = 1.0e7;  // far above
+  x(1, 0) = -3.0e6;     // far to one side
+  Kokkos::deep_copy(ps.x, x);
+  const double radius = 0.21;
+  const std::string what = std::to_string(D) + "D runaway particles";
+  NeighborSearch<D> unbounded;
+  bool refused = false;
+  try {
+    unbounded.build(ps, radius);
+  } catch (const std::runtime_error&) {
+    refused = true;
+  }
+  test::check(refused, what + ": an unbounded grid would be too large and is refused");
+  NeighborSearch<D> search;
+  double lo[D], hi[D];
+  for (int k = 0; k < D; ++k) {
+    lo[k] = -0.5;
+    hi[k] = 0.1 * n_side + 0.5;
+  }
+  search.bound_to(lo, hi);
+  const NeighborList nl = search.build(ps, radius);
+  long long pairs = 0;
+  const bool same = matches_brute_force<D>(ps, nl, radius, &pairs);
+  test::check(same && pairs > 0 && search.grid().num_cells < 100000,
+              what + ": bounded grid of " + std::to_string(search.grid().num_cells) +
+                  " cells, lists equal brute force (" + std::to_string(pairs) + " pairs)");
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   run<2>(false, 40);
@@ -144,5 +181,7 @@ int main(int argc, char** argv) {
   run<3>(true, 12);
   idle_solids<2>();
   idle_solids<3>();
+  runaway<2>();
+  runaway<3>();
   return session.result();
 }

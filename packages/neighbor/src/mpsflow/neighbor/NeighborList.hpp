@@ -3,6 +3,7 @@
 /// \brief Cell-grid neighbour search: a grid over the occupied bounds, particles reordered by cell for
 /// locality, and CSR neighbour lists (count, scan, fill) rebuilt every step.
 #include <Kokkos_Core.hpp>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -132,6 +133,19 @@ class NeighborSearch {
 
   const CellGrid<D>& grid() const { return grid_; }
 
+  /// Bounds the cell grid to a box (the tank with its solid layers and a margin): particles beyond it fall
+  /// into the edge cells. Clamping a coordinate never moves two points further apart in cells, so two
+  /// particles closer than the radius still sit in the same or adjacent cells and no pair is missed; but a
+  /// runaway particle (a ballistic splash, a blow-up) can no longer stretch the grid over millions of empty
+  /// cells before the run's checks stop it.
+  void bound_to(const double* lo, const double* hi) {
+    bounded_ = true;
+    for (int k = 0; k < D; ++k) {
+      bound_lo_[k] = lo[k];
+      bound_hi_[k] = hi[k];
+    }
+  }
+
   /// 1 for particles that need a list: all, or (skip_idle_solids) fluid and solids with fluid in their cells.
   View<int*> active_particles(const ParticleSet<D>& ps, bool skip_idle_solids) const {
     const Index n = ps.size();
@@ -193,6 +207,8 @@ class NeighborSearch {
 
  private:
   CellGrid<D> grid_;
+  bool bounded_ = false;
+  double bound_lo_[D] = {}, bound_hi_[D] = {};
   View<long long*> cell_;       // cell of each particle
   View<int*> cell_start_;       // first slot of each cell, size num_cells + 1
 
@@ -211,6 +227,10 @@ class NeighborSearch {
           Kokkos::Min<double>(mn), Kokkos::Max<double>(mx));
       if (!std::isfinite(mn) || !std::isfinite(mx))
         throw std::runtime_error("NeighborSearch: non-finite particle position (the run has blown up)");
+      if (bounded_) {
+        mn = std::max(mn, bound_lo_[k]);
+        mx = std::max(mn, std::min(mx, bound_hi_[k]));
+      }
       grid_.lo[k] = mn;
       grid_.dims[k] = std::max(1, int(std::floor((mx - mn) / radius)) + 1);
     }

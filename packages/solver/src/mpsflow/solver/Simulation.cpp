@@ -1,6 +1,5 @@
 #include "mpsflow/solver/Simulation.hpp"
 
-#include <Teuchos_XMLParameterListHelpers.hpp>
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -13,15 +12,14 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mpsflow/io/Hdf5.hpp"
 #include "mpsflow/neighbor/NeighborList.hpp"
 #include "mpsflow/operators/Operators.hpp"
-#include "mpsflow/parallel/Collective.hpp"
-#include "mpsflow/parallel/Decomposition.hpp"
 #include "mpsflow/pressure/LinearSolver.hpp"
 #include "mpsflow/pressure/PressurePoisson.hpp"
 #include "mpsflow/scene/Scene.hpp"
+#include "mpsflow/solver/ParallelDomain.hpp"
 #include "mpsflow/solver/Probes.hpp"
+#include "mpsflow/solver/RunOutput.hpp"
 #include "mpsflow/solver/Timers.hpp"
 
 namespace mpsflow {
@@ -31,24 +29,6 @@ using Teuchos::ParameterList;
 using Teuchos::RCP;
 
 namespace {
-/// A string as a JSON string literal's content.
-std::string json_escape(const std::string& in) {
-  std::string out;
-  for (char c : in) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      out += ' ';
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 /// An error every rank raises at the same point of the same step (a global check failed): the run ends
 /// collectively, with everything written. Any other exception on one rank of several cannot be written out
 /// without the others, which wait in a collective call: that rank aborts the job (run()).
@@ -58,36 +38,6 @@ struct CollectiveError : std::runtime_error {
 
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void request_stop(int sig) { g_stop_signal = sig; }
-
-/// The particles whose id is rank modulo nranks: a first, even share of a lattice every rank built.
-template <int D>
-ParticleSet<D> every_nth(const ParticleSet<D>& all, int rank, int nranks) {
-  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), all.x);
-  auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), all.u);
-  auto kind = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), all.kind);
-  auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), all.id);
-  std::vector<Index> mine;
-  for (Index i = 0; i < all.size(); ++i)
-    if (id(i) % nranks == rank) mine.push_back(i);
-  ParticleSet<D> out(Index(mine.size()));
-  auto ox = Kokkos::create_mirror_view(out.x);
-  auto ou = Kokkos::create_mirror_view(out.u);
-  auto ok = Kokkos::create_mirror_view(out.kind);
-  auto oi = Kokkos::create_mirror_view(out.id);
-  for (size_t s = 0; s < mine.size(); ++s) {
-    for (int k = 0; k < D; ++k) {
-      ox(s, k) = x(mine[s], k);
-      ou(s, k) = u(mine[s], k);
-    }
-    ok(s) = kind(mine[s]);
-    oi(s) = id(mine[s]);
-  }
-  Kokkos::deep_copy(out.x, ox);
-  Kokkos::deep_copy(out.u, ou);
-  Kokkos::deep_copy(out.kind, ok);
-  Kokkos::deep_copy(out.id, oi);
-  return out;
-}
 
 std::string fmt(double v, int prec = 6) {
   std::ostringstream os;
@@ -119,19 +69,13 @@ struct Simulation<D>::Impl {
   // output
   fs::path out_dir;
   double snapshot_interval = 0.05, progress_interval = 5.0;
-  std::unique_ptr<io::XdmfIndex> xdmf;
-  std::ofstream step_log, probe_csv;
-  std::vector<double> probe_time;
-  std::vector<std::vector<double>> probe_values;
-  int snapshot_count = 0;
+  std::unique_ptr<RunOutput<D>> output;
 
-  // MPI: one rank, or a domain decomposition with ghosts (packages/parallel)
+  // MPI: one rank, or a domain decomposition with ghosts (ParallelDomain)
+  std::unique_ptr<ParallelDomain<D>> domain;
   MPI_Comm mpi = MPI_COMM_SELF;
   int rank = 0, nranks = 1;
   bool root = true;  ///< rank 0 writes the logs, the summary and the console
-  std::unique_ptr<Decomposition<D>> dec;
-  double repartition_imbalance = 1.1;
-  long long repartitions = 0, migrated = 0;
 
   Timers timers;
   RunSummary summary;
@@ -145,33 +89,29 @@ struct Simulation<D>::Impl {
   PressureSystem last_system;
 
   void setup(RCP<const Teuchos::Comm<int>> comm);
-  void distribute(bool reorder);
-  void refresh_motion();
-  void refresh(const View<double*>& v) const;
-  void write_parameters() const;
+  /// Migration, repartition, reordering and ghosts at the current positions (ParallelDomain::distribute).
+  void distribute(bool reorder) {
+    domain->distribute(ps, search, scheme.max_radius(), reorder);
+    const Index n = ps.size();
+    if (grad.extent(0) != size_t(n)) grad = View<double* [D]>("mpsflow::Simulation::grad", n);
+    if (rhs.extent(0) != size_t(n)) rhs = View<double*>("mpsflow::Simulation::rhs", n);
+  }
+  void refresh(const View<double*>& v) const { domain->refresh(ps, v); }
+  void refresh_motion() { domain->refresh_motion(ps); }
   double choose_dt() const;
   void advance(double dt);
   void check_state() const;
   void remove_escaped();
   long long escaped = 0;
-  void sample_probes();
-  void write_snapshot();
-  void log_step(double dt, double wall);
-  struct FluidMotion {
-    long long count = 0;
-    double rms_speed = 0.0, max_speed = 0.0;
-  };
-  FluidMotion fluid_motion() const;
-  void write_summary() const;
-  void write_probe_hdf5() const;
 };
 
 template <int D>
 void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
-  mpi = raw_mpi_comm(comm);
-  rank = comm->getRank();
-  nranks = comm->getSize();
-  root = rank == 0;
+  domain = std::make_unique<ParallelDomain<D>>(comm, params->sublist("Parallel"));
+  mpi = domain->mpi();
+  rank = domain->rank();
+  nranks = domain->size();
+  root = domain->root();
   case_name = params->get<std::string>("Case Name");
   rho = params->sublist("Fluid").get<double>("Density");
   ParameterList& scene_list = params->sublist("Scene");
@@ -198,26 +138,19 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
   out_dir = out.get<std::string>("Directory");
   snapshot_interval = out.get<double>("Snapshot Interval");
   progress_interval = out.get<double>("Progress Interval");
-  if (root) fs::create_directories(out_dir / "snapshots");
-  MPI_Barrier(mpi);  // every rank writes snapshots into it
   probes = read_probes<D>(params->sublist("Probes"), scene.d0, scene.tank_lo[D - 1],
                           scene.tank_lo[D - 1] + scene.tank_size[D - 1]);
 
-  const HostParticles host = build_particles(scene, D, scheme.max_radius());
-  ps = to_particle_set<D>(host);
-  if (nranks > 1) {
-    // Every rank builds the same lattice and keeps every nranks-th particle; Zoltan2 then cuts space and the
-    // particles move to the ranks that own their boxes.
-    const ParameterList& par = params->sublist("Parallel");
-    DecompositionSettings ds;
-    ds.fluid_weight = par.get<double>("Fluid Weight");
-    ds.solid_weight = par.get<double>("Solid Weight");
-    ds.zoltan_imbalance = par.get<double>("Cut Tolerance");
-    repartition_imbalance = par.get<double>("Repartition Imbalance");
-    dec = std::make_unique<Decomposition<D>>(comm, ds);
-    ps = every_nth(ps, rank, nranks);
-    dec->partition(ps);
+  // The cell grid spans at most the tank, its solid layers and a margin: a runaway particle cannot inflate it.
+  double grid_lo[D], grid_hi[D];
+  for (int k = 0; k < D; ++k) {
+    const double margin = 4.0 * scheme.max_radius() + 2.0 * scene.d0;
+    grid_lo[k] = scene.tank_lo[k] - margin;
+    grid_hi[k] = scene.tank_lo[k] + scene.tank_size[k] + margin;
   }
+  search.bound_to(grid_lo, grid_hi);
+  const HostParticles host = build_particles(scene, D, scheme.max_radius());
+  ps = domain->initial_share(to_particle_set<D>(host));
   summary.particles = host.size();
   summary.fluid = host.count(Kind::Fluid);
   summary.wall = host.count(Kind::Wall);
@@ -228,18 +161,9 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
   grad = View<double* [D]>("mpsflow::Simulation::grad", n);
   rhs = View<double*>("mpsflow::Simulation::rhs", n);
 
-  probe_values.resize(probes.size());  // every rank samples (collectively); rank 0 writes
-  if (!root) return;  // rank 0 alone writes the index, the logs and the console
-  xdmf = std::make_unique<io::XdmfIndex>((out_dir / "particles.xdmf").string());
-  step_log.open(out_dir / "steps.csv");
-  step_log << "step,time,dt,ppe_iterations,ppe_residual,ppe_converged,unknowns,dirichlet,pinned_clusters,"
-              "t_neighbor,t_operators,t_assembly,t_preconditioner,t_solve,t_output,t_step,fluid,rms_speed,max_speed\n";
-  probe_csv.open(out_dir / "probes.csv");
-  probe_csv << "time";
-  for (const auto& p : probes) probe_csv << "," << p.name;
-  probe_csv << "\n";
-  write_parameters();
-
+  output = std::make_unique<RunOutput<D>>(out_dir, probes, mpi, root);
+  output->write_parameters(*params);
+  if (!root) return;  // rank 0 alone writes to the console
   std::cout << "mpsflow: case \"" << case_name << "\", " << D << "D, scheme " << scheme.name() << ", d0 = "
             << scene.d0 << " m\n"
             << "  particles: " << summary.particles << " (fluid " << summary.fluid << ", wall " << summary.wall
@@ -249,27 +173,6 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
             << "  Kokkos execution space: " << ExecSpace::name() << " with " << ExecSpace::concurrency()
             << " threads" << (nranks > 1 ? " on each of " + std::to_string(nranks) + " MPI ranks" : std::string())
             << "\n  output: " << out_dir.string() << "\n";
-}
-
-namespace {
-/// The values of a list without its validators (XML writers do not know the enum validators).
-ParameterList values_only(const ParameterList& in) {
-  ParameterList out(in.name());
-  for (auto it = in.begin(); it != in.end(); ++it) {
-    const std::string& name = in.name(it);
-    const Teuchos::ParameterEntry& e = in.entry(it);
-    if (e.isList())
-      out.set(name, values_only(Teuchos::getValue<ParameterList>(e)));
-    else
-      out.setEntry(name, Teuchos::ParameterEntry(e.getAny(false), e.isDefault(), false, e.docString()));
-  }
-  return out;
-}
-}  // namespace
-
-template <int D>
-void Simulation<D>::Impl::write_parameters() const {
-  Teuchos::writeParameterListToXmlFile(values_only(*params), (out_dir / "parameters.xml").string());
 }
 
 template <int D>
@@ -300,39 +203,6 @@ double Simulation<D>::Impl::choose_dt() const {
                              fmt(dt, 3) + " s fell below Time/Minimum Time Step = " + fmt(dt_min, 3) +
                              " s (max fluid speed " + fmt(std::sqrt(umax2), 3) + " m/s)");
   return dt;
-}
-
-/// Several ranks: particles that left their rank's box move to its owner, space is cut anew when the load
-/// is out of balance, the owned particles are reordered by cell (every Reorder Interval steps), then every
-/// rank takes ghost copies of the particles within the largest kernel radius of its box: exactly the
-/// particles any owned particle can interact with at these positions. One rank: the reordering alone.
-template <int D>
-void Simulation<D>::Impl::distribute(bool reorder) {
-  if (dec) {
-    migrated += dec->migrate(ps);
-    if (dec->imbalance(ps) > repartition_imbalance) {
-      migrated += dec->partition(ps);
-      ++repartitions;
-    }
-  }
-  if (reorder) search.sort_by_cell(ps, scheme.max_radius());
-  if (dec) dec->build_ghosts(ps, scheme.max_radius());
-  const Index n = ps.size();
-  if (grad.extent(0) != size_t(n)) grad = View<double* [D]>("mpsflow::Simulation::grad", n);
-  if (rhs.extent(0) != size_t(n)) rhs = View<double*>("mpsflow::Simulation::rhs", n);
-}
-
-/// The ghosts' positions and velocities from their owners (after an owned update that a pair kernel reads).
-template <int D>
-void Simulation<D>::Impl::refresh_motion() {
-  if (!dec) return;
-  dec->refresh(ps.x, ps.num_owned);
-  dec->refresh(ps.u, ps.num_owned);
-}
-
-template <int D>
-void Simulation<D>::Impl::refresh(const View<double*>& v) const {
-  if (dec) dec->refresh(v, ps.num_owned);
 }
 
 template <int D>
@@ -410,8 +280,8 @@ void Simulation<D>::Impl::advance(double dt) {
   // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
   pinned = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
       ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &sweeps);
-  if (dec) {
-    dec->refresh(role, ps.num_owned);  // the pinned particle's ghosts are Dirichlet too
+  if (nranks > 1) {
+    domain->refresh(ps, role);  // the pinned particle's ghosts are Dirichlet too
     row_offset = PressurePoisson<D>::number_rows_across_ranks(
         ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, row_gid);
   }
@@ -551,139 +421,6 @@ void Simulation<D>::Impl::check_state() const {
 }
 
 template <int D>
-void Simulation<D>::Impl::sample_probes() {
-  probe_time.push_back(t);
-  for (size_t k = 0; k < probes.size(); ++k) probe_values[k].push_back(sample_probe<D>(ps, probes[k], mpi));
-  if (!root) return;
-  probe_csv << std::setprecision(8) << t;
-  for (size_t k = 0; k < probes.size(); ++k) probe_csv << "," << std::setprecision(10) << probe_values[k].back();
-  probe_csv << "\n";
-  probe_csv.flush();
-}
-
-template <int D>
-void Simulation<D>::Impl::write_snapshot() {
-  const size_t n = ps.num_owned;  // every rank its own particles, in one file (ids say which is which)
-  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
-  auto hu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
-  auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.p);
-  auto hn = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.n);
-  auto hk = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.kind);
-  auto hid = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.id);
-  io::Dataset pos{"position", n, 3}, vel{"velocity", n, 3}, pr{"pressure", n, 1}, nd{"number_density", n, 1},
-      kind{"kind", n, 1}, id{"id", n, 1};
-  pos.doubles.assign(3 * n, 0.0);
-  vel.doubles.assign(3 * n, 0.0);
-  for (size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < D; ++k) {
-      pos.doubles[3 * i + k] = hx(i, k);
-      vel.doubles[3 * i + k] = hu(i, k);
-    }
-    pr.doubles.push_back(hp(i));
-    nd.doubles.push_back(hn(i));
-    kind.ints.push_back(hk(i));
-    id.ints.push_back(hid(i));
-  }
-  char name[64];
-  std::snprintf(name, sizeof(name), "snapshots/particles_%05d.h5", snapshot_count++);
-  io::write_hdf5_collective((out_dir / name).string(), mpi, {pos, vel, pr, nd, kind, id}, t, step);
-  const long long total = global_sum(mpi, (long long)n);
-  if (root) xdmf->add(t, name, size_t(total));
-}
-
-template <int D>
-void Simulation<D>::Impl::log_step(double dt, double wall) {
-  const FluidMotion m = fluid_motion();  // collective
-  const long long unknowns = global_sum(mpi, (long long)last_system.num_unknowns);
-  const long long dirichlet = global_sum(mpi, (long long)last_system.num_dirichlet);
-  if (!root) return;
-  step_log << step << "," << std::setprecision(8) << t << "," << dt << "," << last_solve.iterations << ","
-           << std::setprecision(4) << last_solve.relative_residual << "," << int(last_solve.converged) << ","
-           << unknowns << "," << dirichlet << "," << last_system.pinned_clusters;
-  for (int c = 0; c < Timers::N; ++c) step_log << "," << std::setprecision(4) << timers.step(Component(c));
-  step_log << "," << wall << "," << m.count << "," << std::setprecision(6) << m.rms_speed << "," << m.max_speed << "\n";
-}
-
-/// RMS and largest speed of the fluid particles, and their count: how still a fluid at rest stays, step by step.
-template <int D>
-typename Simulation<D>::Impl::FluidMotion Simulation<D>::Impl::fluid_motion() const {
-  const auto u = ps.u;
-  const auto kind = ps.kind;
-  double sum2 = 0.0, max2 = 0.0;
-  long long count = 0;
-  Kokkos::parallel_reduce(
-      "mpsflow::Simulation::fluid_motion", RangePolicy(0, ps.num_owned),
-      KOKKOS_LAMBDA(const int i, double& s, double& m, long long& c) {
-        if (kind(i) != kind_id(Kind::Fluid)) return;
-        double q = 0.0;
-        for (int k = 0; k < D; ++k) q += u(i, k) * u(i, k);
-        s += q;
-        m = q > m ? q : m;
-        ++c;
-      },
-      sum2, Kokkos::Max<double>(max2), count);
-  sum2 = global_sum(mpi, sum2);
-  max2 = global_max(mpi, max2);
-  count = global_sum(mpi, count);
-  return {count, count ? std::sqrt(sum2 / count) : 0.0, std::sqrt(max2)};
-}
-
-template <int D>
-void Simulation<D>::Impl::write_probe_hdf5() const {
-  if (!root) return;
-  std::vector<io::Dataset> sets;
-  io::Dataset time{"time", probe_time.size(), 1};
-  time.doubles = probe_time;
-  sets.push_back(time);
-  for (size_t k = 0; k < probes.size(); ++k) {
-    io::Dataset d{probes[k].name, probe_time.size(), 1};
-    d.doubles = probe_values[k];
-    sets.push_back(d);
-  }
-  io::write_hdf5((out_dir / "probes.h5").string(), sets, t, step);
-}
-
-template <int D>
-void Simulation<D>::Impl::write_summary() const {
-  // Collective part: the totals over the ranks and each rank's own share and timers.
-  const long long escaped_all = global_sum(mpi, escaped);
-  const auto kind_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.kind);
-  double fluid_here = 0.0;
-  for (Index i = 0; i < ps.num_owned; ++i) fluid_here += kind_h(i) == kind_id(Kind::Fluid);
-  const std::vector<double> owned_of = all_gather(mpi, double(ps.num_owned));
-  const std::vector<double> fluid_of = all_gather(mpi, fluid_here);
-  std::vector<std::vector<double>> seconds_of(Timers::N);
-  for (int c = 0; c < Timers::N; ++c) seconds_of[c] = all_gather(mpi, timers.total(Component(c)));
-  if (!root) return;
-  std::ofstream os(out_dir / "summary.json");
-  os << std::setprecision(8) << "{\n"
-     << "  \"case\": \"" << json_escape(case_name) << "\",\n  \"dimension\": " << D << ",\n  \"scheme\": \"" << scheme.name()
-     << "\",\n  \"linear_solver\": \"" << json_escape(linear_solver->description()) << "\",\n  \"status\": \""
-     << json_escape(summary.status)
-     << "\",\n  \"escaped_particles\": " << escaped_all << ",\n  \"steps\": " << summary.steps << ",\n  \"end_time\": " << summary.end_time
-     << ",\n  \"wall_seconds\": " << summary.wall_seconds << ",\n  \"particles\": {\"total\": " << summary.particles
-     << ", \"fluid\": " << summary.fluid << ", \"wall\": " << summary.wall << ", \"dummy\": " << summary.dummy
-     << "},\n  \"ppe_iterations\": {\"total\": " << summary.ppe_iterations << ", \"max\": "
-     << summary.max_ppe_iterations << ", \"mean\": "
-     << (summary.steps ? double(summary.ppe_iterations) / summary.steps : 0.0)
-     << "},\n  \"particle_steps_per_second\": " << summary.particle_steps_per_second << ",\n  \"seconds\": {";
-  for (int c = 0; c < Timers::N; ++c)
-    os << (c ? ", " : "") << "\"" << component_name(Component(c)) << "\": " << timers.total(Component(c));
-  os << "},\n  \"threads\": " << ExecSpace::concurrency() << ",\n  \"execution_space\": \"" << ExecSpace::name()
-     << "\",\n  \"ranks\": " << nranks << ",\n  \"repartitions\": " << repartitions
-     << ",\n  \"per_rank\": [";
-  // Rank 0's timers are the ones above and in steps.csv; each rank's, with the particles it owns at the end:
-  for (int r = 0; r < nranks; ++r) {
-    os << (r ? ",\n    " : "\n    ") << "{\"rank\": " << r << ", \"owned_particles\": " << (long long)owned_of[r]
-       << ", \"owned_fluid\": " << (long long)fluid_of[r] << ", \"seconds\": {";
-    for (int c = 0; c < Timers::N; ++c)
-      os << (c ? ", " : "") << "\"" << component_name(Component(c)) << "\": " << seconds_of[c][r];
-    os << "}}";
-  }
-  os << "\n  ]\n}\n";
-}
-
-template <int D>
 Simulation<D>::Simulation(RCP<ParameterList> params, RCP<const Teuchos::Comm<int>> comm)
     : impl_(std::make_unique<Impl>()) {
   impl_->params = params;
@@ -707,10 +444,8 @@ RunSummary Simulation<D>::run() {
     s.summary.wall_seconds = elapsed();
     s.summary.particle_steps_per_second =
         s.summary.wall_seconds > 0 ? double(s.summary.particles) * s.step / s.summary.wall_seconds : 0.0;
-    s.write_snapshot();
-    s.write_probe_hdf5();
-    s.write_summary();
-    s.step_log.flush();
+    const RunDescription run{s.case_name, s.scheme.name(), s.linear_solver->description(), s.nranks};
+    s.output->finish(s.summary, run, s.escaped, s.domain->repartitions(), s.timers, s.ps, s.t, s.step);
   };
   // SIGINT / SIGTERM end the run at the end of the current step, with everything written.
   auto old_int = std::signal(SIGINT, request_stop);
@@ -720,7 +455,7 @@ RunSummary Simulation<D>::run() {
     ~RestoreSignals() { std::signal(SIGINT, a); std::signal(SIGTERM, b); }
   } restore{old_int, old_term};
   try {
-    s.write_snapshot();
+    s.output->write_snapshot(s.ps, s.t, s.step);
     if (next_snapshot >= 0) next_snapshot += s.snapshot_interval;
     while (s.t < s.end_time - 1e-12 && (s.max_steps < 0 || s.step < s.max_steps)) {
       s.timers.new_step();
@@ -730,15 +465,16 @@ RunSummary Simulation<D>::run() {
       s.remove_escaped();
       s.check_state();
       s.timers.mark();
-      s.sample_probes();
+      s.output->sample_probes(s.ps, s.t);
       if (next_snapshot >= 0 && s.t >= next_snapshot - 1e-12 && s.t < s.end_time - 1e-12) {
-        s.write_snapshot();
+        s.output->write_snapshot(s.ps, s.t, s.step);
         next_snapshot += s.snapshot_interval;
       }
       s.timers.charge(Component::Output);
       s.summary.ppe_iterations += s.last_solve.iterations;
       s.summary.max_ppe_iterations = std::max(s.summary.max_ppe_iterations, s.last_solve.iterations);
-      s.log_step(dt, std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count());
+      s.output->log_step(s.step, s.t, dt, s.last_solve, s.last_system, s.timers,
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count(), s.ps);
       // A signal on any rank stops every rank at the end of this step.
       const int stop = s.nranks > 1 ? global_max(s.mpi, int(g_stop_signal)) : int(g_stop_signal);
       if (stop)

@@ -1,0 +1,214 @@
+#include "mpsflow/solver/RunOutput.hpp"
+
+#include <Teuchos_XMLParameterListHelpers.hpp>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+
+#include "mpsflow/parallel/Collective.hpp"
+
+namespace mpsflow {
+
+namespace fs = std::filesystem;
+
+namespace {
+/// A string as a JSON string literal's content.
+std::string json_escape(const std::string& in) {
+  std::string out;
+  for (char c : in) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+/// The values of a list without its validators (XML writers do not know the enum validators).
+Teuchos::ParameterList values_only(const Teuchos::ParameterList& in) {
+  Teuchos::ParameterList out(in.name());
+  for (auto it = in.begin(); it != in.end(); ++it) {
+    const std::string& name = in.name(it);
+    const Teuchos::ParameterEntry& e = in.entry(it);
+    if (e.isList())
+      out.set(name, values_only(Teuchos::getValue<Teuchos::ParameterList>(e)));
+    else
+      out.setEntry(name, Teuchos::ParameterEntry(e.getAny(false), e.isDefault(), false, e.docString()));
+  }
+  return out;
+}
+}  // namespace
+
+template <int D>
+FluidMotion fluid_motion(const ParticleSet<D>& ps, MPI_Comm mpi) {
+  const auto u = ps.u;
+  const auto kind = ps.kind;
+  double sum2 = 0.0, max2 = 0.0;
+  long long count = 0;
+  Kokkos::parallel_reduce(
+      "mpsflow::RunOutput::fluid_motion", RangePolicy(0, ps.num_owned),
+      KOKKOS_LAMBDA(const int i, double& s, double& m, long long& c) {
+        if (kind(i) != kind_id(Kind::Fluid)) return;
+        double q = 0.0;
+        for (int k = 0; k < D; ++k) q += u(i, k) * u(i, k);
+        s += q;
+        m = q > m ? q : m;
+        ++c;
+      },
+      sum2, Kokkos::Max<double>(max2), count);
+  sum2 = global_sum(mpi, sum2);
+  max2 = global_max(mpi, max2);
+  count = global_sum(mpi, count);
+  return {count, count ? std::sqrt(sum2 / count) : 0.0, std::sqrt(max2)};
+}
+
+template <int D>
+RunOutput<D>::RunOutput(fs::path dir, std::vector<ProbeDefinition> probes, MPI_Comm mpi, bool root)
+    : dir_(std::move(dir)), probes_(std::move(probes)), mpi_(mpi), root_(root) {
+  if (root_) fs::create_directories(dir_ / "snapshots");
+  MPI_Barrier(mpi_);  // every rank writes snapshots into it
+  probe_values_.resize(probes_.size());  // every rank samples (collectively); rank 0 writes
+  if (!root_) return;
+  xdmf_ = std::make_unique<io::XdmfIndex>((dir_ / "particles.xdmf").string());
+  step_log_.open(dir_ / "steps.csv");
+  step_log_ << "step,time,dt,ppe_iterations,ppe_residual,ppe_converged,unknowns,dirichlet,pinned_clusters,"
+               "t_neighbor,t_operators,t_assembly,t_preconditioner,t_solve,t_output,t_step,fluid,rms_speed,max_speed\n";
+  probe_csv_.open(dir_ / "probes.csv");
+  probe_csv_ << "time";
+  for (const auto& p : probes_) probe_csv_ << "," << p.name;
+  probe_csv_ << "\n";
+}
+
+template <int D>
+void RunOutput<D>::write_parameters(const Teuchos::ParameterList& params) const {
+  if (root_) Teuchos::writeParameterListToXmlFile(values_only(params), (dir_ / "parameters.xml").string());
+}
+
+template <int D>
+void RunOutput<D>::write_snapshot(const ParticleSet<D>& ps, double t, long long step) {
+  const size_t n = ps.num_owned;  // every rank its own particles, in one file (ids say which is which)
+  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+  auto hu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
+  auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.p);
+  auto hn = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.n);
+  auto hk = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.kind);
+  auto hid = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.id);
+  io::Dataset pos{"position", n, 3}, vel{"velocity", n, 3}, pr{"pressure", n, 1}, nd{"number_density", n, 1},
+      kind{"kind", n, 1}, id{"id", n, 1};
+  pos.doubles.assign(3 * n, 0.0);
+  vel.doubles.assign(3 * n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < D; ++k) {
+      pos.doubles[3 * i + k] = hx(i, k);
+      vel.doubles[3 * i + k] = hu(i, k);
+    }
+    pr.doubles.push_back(hp(i));
+    nd.doubles.push_back(hn(i));
+    kind.ints.push_back(hk(i));
+    id.ints.push_back(hid(i));
+  }
+  char name[64];
+  std::snprintf(name, sizeof(name), "snapshots/particles_%05d.h5", snapshot_count_++);
+  io::write_hdf5_collective((dir_ / name).string(), mpi_, {pos, vel, pr, nd, kind, id}, t, step);
+  const long long total = global_sum(mpi_, (long long)n);
+  if (root_) xdmf_->add(t, name, size_t(total));
+}
+
+template <int D>
+void RunOutput<D>::sample_probes(const ParticleSet<D>& ps, double t) {
+  probe_time_.push_back(t);
+  for (size_t k = 0; k < probes_.size(); ++k) probe_values_[k].push_back(sample_probe<D>(ps, probes_[k], mpi_));
+  if (!root_) return;
+  probe_csv_ << std::setprecision(8) << t;
+  for (size_t k = 0; k < probes_.size(); ++k) probe_csv_ << "," << std::setprecision(10) << probe_values_[k].back();
+  probe_csv_ << "\n";
+  probe_csv_.flush();
+}
+
+template <int D>
+void RunOutput<D>::log_step(long long step, double t, double dt, const LinearSolver::Result& solve,
+                            const PressureSystem& sys, const Timers& timers, double wall, const ParticleSet<D>& ps) {
+  const FluidMotion m = fluid_motion(ps, mpi_);
+  const long long unknowns = global_sum(mpi_, (long long)sys.num_unknowns);
+  const long long dirichlet = global_sum(mpi_, (long long)sys.num_dirichlet);
+  if (!root_) return;
+  step_log_ << step << "," << std::setprecision(8) << t << "," << dt << "," << solve.iterations << ","
+            << std::setprecision(4) << solve.relative_residual << "," << int(solve.converged) << "," << unknowns << ","
+            << dirichlet << "," << sys.pinned_clusters;
+  for (int c = 0; c < Timers::N; ++c) step_log_ << "," << std::setprecision(4) << timers.step(Component(c));
+  step_log_ << "," << wall << "," << m.count << "," << std::setprecision(6) << m.rms_speed << "," << m.max_speed << "\n";
+}
+
+template <int D>
+void RunOutput<D>::finish(const RunSummary& summary, const RunDescription& run, long long escaped_here,
+                          long long repartitions, const Timers& timers, const ParticleSet<D>& ps, double t,
+                          long long step) {
+  write_snapshot(ps, t, step);
+  if (root_) {
+    std::vector<io::Dataset> sets;
+    io::Dataset time{"time", probe_time_.size(), 1};
+    time.doubles = probe_time_;
+    sets.push_back(time);
+    for (size_t k = 0; k < probes_.size(); ++k) {
+      io::Dataset d{probes_[k].name, probe_time_.size(), 1};
+      d.doubles = probe_values_[k];
+      sets.push_back(d);
+    }
+    io::write_hdf5((dir_ / "probes.h5").string(), sets, t, step);
+  }
+  write_summary(summary, run, escaped_here, repartitions, timers, ps);
+  step_log_.flush();
+}
+
+template <int D>
+void RunOutput<D>::write_summary(const RunSummary& summary, const RunDescription& run, long long escaped_here,
+                                 long long repartitions, const Timers& timers, const ParticleSet<D>& ps) const {
+  // Collective part: the totals over the ranks and each rank's own share and timers.
+  const long long escaped_all = global_sum(mpi_, escaped_here);
+  const auto kind_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.kind);
+  double fluid_here = 0.0;
+  for (Index i = 0; i < ps.num_owned; ++i) fluid_here += kind_h(i) == kind_id(Kind::Fluid);
+  const std::vector<double> owned_of = all_gather(mpi_, double(ps.num_owned));
+  const std::vector<double> fluid_of = all_gather(mpi_, fluid_here);
+  std::vector<std::vector<double>> seconds_of(Timers::N);
+  for (int c = 0; c < Timers::N; ++c) seconds_of[c] = all_gather(mpi_, timers.total(Component(c)));
+  if (!root_) return;
+  std::ofstream os(dir_ / "summary.json");
+  os << std::setprecision(8) << "{\n"
+     << "  \"case\": \"" << json_escape(run.case_name) << "\",\n  \"dimension\": " << D << ",\n  \"scheme\": \""
+     << run.scheme << "\",\n  \"linear_solver\": \"" << json_escape(run.linear_solver) << "\",\n  \"status\": \""
+     << json_escape(summary.status) << "\",\n  \"escaped_particles\": " << escaped_all << ",\n  \"steps\": "
+     << summary.steps << ",\n  \"end_time\": " << summary.end_time << ",\n  \"wall_seconds\": " << summary.wall_seconds
+     << ",\n  \"particles\": {\"total\": " << summary.particles << ", \"fluid\": " << summary.fluid
+     << ", \"wall\": " << summary.wall << ", \"dummy\": " << summary.dummy
+     << "},\n  \"ppe_iterations\": {\"total\": " << summary.ppe_iterations << ", \"max\": "
+     << summary.max_ppe_iterations << ", \"mean\": "
+     << (summary.steps ? double(summary.ppe_iterations) / summary.steps : 0.0)
+     << "},\n  \"particle_steps_per_second\": " << summary.particle_steps_per_second << ",\n  \"seconds\": {";
+  for (int c = 0; c < Timers::N; ++c)
+    os << (c ? ", " : "") << "\"" << component_name(Component(c)) << "\": " << timers.total(Component(c));
+  os << "},\n  \"threads\": " << ExecSpace::concurrency() << ",\n  \"execution_space\": \"" << ExecSpace::name()
+     << "\",\n  \"ranks\": " << run.ranks << ",\n  \"repartitions\": " << repartitions << ",\n  \"per_rank\": [";
+  // Rank 0's timers are the ones above and in steps.csv; each rank's, with the particles it owns at the end:
+  for (int r = 0; r < run.ranks; ++r) {
+    os << (r ? ",\n    " : "\n    ") << "{\"rank\": " << r << ", \"owned_particles\": " << (long long)owned_of[r]
+       << ", \"owned_fluid\": " << (long long)fluid_of[r] << ", \"seconds\": {";
+    for (int c = 0; c < Timers::N; ++c)
+      os << (c ? ", " : "") << "\"" << component_name(Component(c)) << "\": " << seconds_of[c][r];
+    os << "}}";
+  }
+  os << "\n  ]\n}\n";
+}
+
+template FluidMotion fluid_motion<2>(const ParticleSet<2>&, MPI_Comm);
+template FluidMotion fluid_motion<3>(const ParticleSet<3>&, MPI_Comm);
+template class RunOutput<2>;
+template class RunOutput<3>;
+
+}  // namespace mpsflow

@@ -1,0 +1,79 @@
+#pragma once
+/// \file RunOutput.hpp
+/// \brief Diagnostics and output of a run: the fluid's motion, particle snapshots (one HDF5 file from every
+/// rank, the XDMF index), probes (probes.csv every step, probes.h5 at the end), steps.csv, summary.json and
+/// parameters.xml. Every call is made on every rank (the sums over ranks are collective); rank 0 writes the
+/// files that are not snapshots.
+#include <mpi.h>
+
+#include <Teuchos_ParameterList.hpp>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mpsflow/core/ParticleSet.hpp"
+#include "mpsflow/io/Hdf5.hpp"
+#include "mpsflow/pressure/LinearSolver.hpp"
+#include "mpsflow/pressure/PressurePoisson.hpp"
+#include "mpsflow/solver/Probes.hpp"
+#include "mpsflow/solver/Simulation.hpp"
+#include "mpsflow/solver/Timers.hpp"
+
+namespace mpsflow {
+
+/// RMS and largest speed of the fluid particles over all ranks, and their count: how still a fluid at rest
+/// stays, step by step. Collective.
+struct FluidMotion {
+  long long count = 0;
+  double rms_speed = 0.0, max_speed = 0.0;
+};
+template <int D>
+FluidMotion fluid_motion(const ParticleSet<D>& ps, MPI_Comm mpi);
+
+/// What summary.json says beside the counters of RunSummary.
+struct RunDescription {
+  std::string case_name, scheme, linear_solver;
+  int ranks = 1;
+};
+
+template <int D>
+class RunOutput {
+ public:
+  /// Creates `dir`/snapshots (rank 0, then a barrier) and, on rank 0, opens steps.csv and probes.csv.
+  RunOutput(std::filesystem::path dir, std::vector<ProbeDefinition> probes, MPI_Comm mpi, bool root);
+
+  const std::filesystem::path& directory() const { return dir_; }
+  /// parameters.xml: the run's fully-defaulted list (values only).
+  void write_parameters(const Teuchos::ParameterList& params) const;
+  /// One snapshot of the owned particles of every rank (collective), indexed in particles.xdmf.
+  void write_snapshot(const ParticleSet<D>& ps, double t, long long step);
+  /// Every probe at t, appended to probes.csv (collective).
+  void sample_probes(const ParticleSet<D>& ps, double t);
+  /// One row of steps.csv (collective: the PPE sizes and the fluid motion are global).
+  void log_step(long long step, double t, double dt, const LinearSolver::Result& solve, const PressureSystem& sys,
+                const Timers& timers, double wall, const ParticleSet<D>& ps);
+  /// probes.h5 (rank 0) and summary.json with each rank's particles and timers (collective).
+  void finish(const RunSummary& summary, const RunDescription& run, long long escaped_here, long long repartitions,
+              const Timers& timers, const ParticleSet<D>& ps, double t, long long step);
+
+ private:
+  void write_summary(const RunSummary& summary, const RunDescription& run, long long escaped_here,
+                     long long repartitions, const Timers& timers, const ParticleSet<D>& ps) const;
+
+  std::filesystem::path dir_;
+  std::vector<ProbeDefinition> probes_;
+  MPI_Comm mpi_;
+  bool root_;
+  std::unique_ptr<io::XdmfIndex> xdmf_;
+  std::ofstream step_log_, probe_csv_;
+  std::vector<double> probe_time_;
+  std::vector<std::vector<double>> probe_values_;
+  int snapshot_count_ = 0;
+};
+
+extern template class RunOutput<2>;
+extern template class RunOutput<3>;
+
+}  // namespace mpsflow
