@@ -21,7 +21,8 @@ void usage(std::ostream& os) {
         "                               \"Linear Solver\" sublist, a scheme file a \"Scheme\" sublist)\n"
         "  --set KEY=VALUE              override one entry; KEY is a path, e.g. Scheme/Laplacian=standard,\n"
         "                               \"Time/End Time=0.1\", Linear Solver/Solver Parameters/Convergence Tolerance=1e-6\n"
-        "  --ignore-memory-limit        run a case whose estimated memory exceeds what this machine has available\n";
+        "  --ignore-memory-limit        run a case whose estimated memory exceeds what this machine has available\n"
+        "  --kokkos-...=VALUE           passed to Kokkos (e.g. --kokkos-threads=2, --kokkos-help)\n";
 }
 }  // namespace
 
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
     else if (a == "--set") sets.push_back(value());
     else if (a == "--ignore-memory-limit") memory_limit = false;
     else if (a == "-h" || a == "--help") { usage(std::cout); return 0; }
+    else if (a.rfind("--kokkos-", 0) == 0) continue;  // Kokkos::initialize reads these (e.g. --kokkos-threads=2)
     else if (!a.empty() && a[0] == '-') { std::cerr << "mpsflow: unknown option " << a << "\n"; usage(std::cerr); return 2; }
     else if (case_file.empty()) case_file = a;
     else { std::cerr << "mpsflow: more than one case file (" << case_file << ", " << a << ")\n"; return 2; }

@@ -271,3 +271,11 @@ mpsflow_mpi_case_test(NAME mpi_excited_tank_3d_riluk RANKS 1 2
   ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-riluk-kk.xml
        "--set" "Time/End Time=0.05" "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py @RUN@ --until 0.05 --max-rms 0.05 --no-plot")
+
+# Kokkos' own options pass through the driver to Kokkos::initialize (this Kokkos names the thread count
+# --kokkos-threads; the ctest environment asks for 2 through OMP_NUM_THREADS, the option for 1).
+add_test(NAME app_passes_kokkos_options
+         COMMAND mpsflow ${tank2} --kokkos-threads=1 --set "Time/Maximum Steps=2"
+                 --set Output/Directory=out/kokkos_options WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(app_passes_kokkos_options PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+                     PASS_REGULAR_EXPRESSION "OpenMP with 1 threads")
