@@ -91,7 +91,7 @@ add_test(NAME mpi_input_rejected_once
                  ${tank3} "--set" "Scheme/Laplacian=HLX" "--set" "Output/Directory=${CMAKE_BINARY_DIR}/out/mpi_rejected"
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(mpi_input_rejected_once PROPERTIES LABELS "unit;mpi" ENVIRONMENT "${MPSFLOW_MPI_TEST_ENV}"
-  PASS_REGULAR_EXPRESSION "excited-tank-3d.xml[^\n]*invalid case parameters[^\n]*\n[^\n]*HLX"
+  PASS_REGULAR_EXPRESSION "excited-tank-3d.xml[^\n]*invalid case parameters[^\n]*HLX[^\n]*standard"
   FAIL_REGULAR_EXPRESSION "invalid case parameters.*invalid case parameters")
 add_test(NAME input_print_valid_params COMMAND mpsflow --print-valid-params WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_print_valid_params PROPERTIES LABELS unit
@@ -279,3 +279,14 @@ add_test(NAME app_passes_kokkos_options
                  --set Output/Directory=out/kokkos_options WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(app_passes_kokkos_options PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
                      PASS_REGULAR_EXPRESSION "OpenMP with 1 threads")
+
+# A validator's complaint is one line naming the entry, the value and what is valid (not Teuchos' 15-line
+# dump with the build machine's include path), and a --set value of the wrong type says which type.
+add_test(NAME input_range_error_one_line COMMAND mpsflow ${tank2} "--set" "Scheme/Free Surface Beta=1.5"
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(input_range_error_one_line PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "^mpsflow: [^\n]*excited-tank-2d.xml[^\n]*\"Scheme/Free Surface Beta\" = 1.5 is out of range; valid: 0.5 to 1[^\n]*\n$"
+  FAIL_REGULAR_EXPRESSION "ANONYMOUS|Throw number|\\.hpp")
+add_test(NAME input_set_wrong_type COMMAND mpsflow ${tank2} "--set" "Time/End Time=abc" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(input_set_wrong_type PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "\"End Time\" takes a real number[^\n]*not \"abc\"")

@@ -1,10 +1,15 @@
 #include "mpsflow/solver/CaseParameters.hpp"
 
+#include <cerrno>
+#include <climits>
+#include <cstdlib>
+
 #include <Teuchos_Array.hpp>
 #include <Teuchos_StandardParameterEntryValidators.hpp>
 #include <Teuchos_XMLParameterListHelpers.hpp>
 #include <Teuchos_StrUtils.hpp>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -134,6 +139,38 @@ void check_probe_inside(const ParameterList& probe, const std::string& entry, co
 }
 }  // namespace
 
+namespace {
+/// Teuchos' validator messages run to 10-20 lines with the build machine's include path, "Throw number" and
+/// "ANONYMOUS->" in them; a user needs one line: the entry as the case writes it, the value, what is valid.
+std::string one_line(const std::string& raw) {
+  std::istringstream in(raw);
+  std::string line, flat;
+  const std::regex source_line(R"(^\S+\.(hpp|cpp|h):[0-9]+:?$)");
+  while (std::getline(in, line)) {
+    const size_t a = line.find_first_not_of(" \t"), b = line.find_last_not_of(" \t\r");
+    if (a == std::string::npos) continue;
+    line = line.substr(a, b - a + 1);
+    if (std::regex_match(line, source_line) || line.rfind("Throw number", 0) == 0 ||
+        line.rfind("Throw test that evaluated", 0) == 0)
+      continue;
+    flat += (flat.empty() ? "" : " ") + line;
+  }
+  flat = std::regex_replace(flat, std::regex("ANONYMOUS->"), "");
+  flat = std::regex_replace(flat, std::regex("->"), "/");
+  std::smatch m;
+  // A number out of its validator's range.
+  if (std::regex_search(flat, m, std::regex(R"re(The "([^"]+)" parameter in the "([^"]+)" sublist .*Min: (\S+) Max: (\S+) Value entered: (\S+))re")))
+    return "\"" + m[2].str() + "/" + m[1].str() + "\" = " + m[5].str() + " is out of range; valid: " + m[3].str() +
+           " to " + m[4].str();
+  // A string that is none of its validator's choices.
+  if (std::regex_search(flat, m, std::regex(R"re(the value "([^"]*)" is not recognized for the parameter "([^"]+)" in the sublist "([^"]+)"\. Valid values include: \{ (.*) \})re"))) {
+    const std::string choices = std::regex_replace(m[4].str(), std::regex(R"(" ")"), "\", \"");
+    return "\"" + m[3].str() + "/" + m[2].str() + "\" = \"" + m[1].str() + "\" is not a valid choice; valid: " + choices;
+  }
+  return flat;
+}
+}  // namespace
+
 void validate_case(ParameterList& params, const std::string& source) {
   try {
     // Without a Scene the defaults would make one silently: a case must say what it simulates.
@@ -165,8 +202,8 @@ void validate_case(ParameterList& params, const std::string& source) {
       check_probe_inside(probes.sublist(name), "Probes/" + name, scene, dim);
     }
   } catch (const std::exception& e) {
-    throw std::invalid_argument(source + ": invalid case parameters:\n" + e.what() +
-                                "\n(run with --print-valid-params for every entry and its valid values)");
+    throw std::invalid_argument(source + ": invalid case parameters: " + one_line(e.what()) +
+                                " (mpsflow --print-valid-params lists every entry and its valid values)");
   }
 }
 
@@ -243,31 +280,33 @@ const Teuchos::ParameterEntry* valid_entry(const std::vector<std::string>& parts
 }
 
 void set_typed(ParameterList& list, const std::string& key, const std::string& value, const Teuchos::any& like) {
-  auto fail = [&] { throw std::invalid_argument("--set: \"" + key + "\" cannot take the value \"" + value + "\""); };
-  try {
-    if (like.type() == typeid(double)) {
-      size_t pos;
-      const double d = std::stod(value, &pos);
-      if (pos != value.size()) fail();
-      list.set(key, d);
-    } else if (like.type() == typeid(int)) {
-      size_t pos;
-      const int i = std::stoi(value, &pos);
-      if (pos != value.size()) fail();
-      list.set(key, i);
-    } else if (like.type() == typeid(bool)) {
-      if (value == "true" || value == "1") list.set(key, true);
-      else if (value == "false" || value == "0") list.set(key, false);
-      else fail();
-    } else if (like.type() == typeid(Teuchos::Array<double>)) {
+  auto fail = [&](const std::string& what) {
+    throw std::invalid_argument("--set: \"" + key + "\" takes " + what + ", not \"" + value + "\"");
+  };
+  if (like.type() == typeid(double)) {
+    char* end = nullptr;
+    errno = 0;
+    const double d = std::strtod(value.c_str(), &end);
+    if (value.empty() || *end != '\0' || errno == ERANGE) fail("a real number (e.g. 0.25 or 1e-6)");
+    list.set(key, d);
+  } else if (like.type() == typeid(int)) {
+    char* end = nullptr;
+    errno = 0;
+    const long l = std::strtol(value.c_str(), &end, 10);
+    if (value.empty() || *end != '\0' || errno == ERANGE || l < INT_MIN || l > INT_MAX) fail("an integer");
+    list.set(key, int(l));
+  } else if (like.type() == typeid(bool)) {
+    if (value == "true" || value == "1") list.set(key, true);
+    else if (value == "false" || value == "0") list.set(key, false);
+    else fail("true or false");
+  } else if (like.type() == typeid(Teuchos::Array<double>)) {
+    try {
       list.set(key, Teuchos::fromStringToArray<double>(value));
-    } else {
-      list.set(key, value);
+    } catch (const std::exception&) {
+      fail("an array of reals written {a, b, c}");
     }
-  } catch (const std::invalid_argument&) {
-    throw;
-  } catch (const std::exception&) {
-    fail();
+  } else {
+    list.set(key, value);
   }
 }
 }  // namespace
