@@ -213,7 +213,8 @@ set_tests_properties(benchmark_harness_smoke PROPERTIES LABELS unit ENVIRONMENT 
 # 1e-8 (CG's tolerance in these cases), the runs on different rank counts stop at different iterates of the
 # same matrix (ctest -R pressure_distributed: the same rows to 1e-14), so their pressures may differ by up to
 # cond(A) x 1e-8 of |p|; cond(A) of these Poisson matrices is of order (cells across the fluid)^2, 10^2-10^3,
-# hence 1e-5. Measured: no difference at all at the probes' 10 printed digits over the full runs.
+# hence 1e-5. Measured: no difference at all at the probes' 10 printed digits, over the whole tank run and
+# over the dam break's first 150 steps.
 function(mpsflow_mpi_case_test)
   cmake_parse_arguments(T "" "NAME;CHECK;TIMEOUT" "ARGS;RANKS;SAME_ARGS" ${ARGN})
   if(NOT T_TIMEOUT)

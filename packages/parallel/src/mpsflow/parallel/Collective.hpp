@@ -6,39 +6,27 @@
 #include <mpi.h>
 
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace mpsflow {
 
-inline double global_max(MPI_Comm comm, double v) {
-  double out = v;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, comm);
+/// v reduced by op over the ranks, on every rank (double, long long or int).
+template <class T>
+T all_reduce(MPI_Comm comm, T v, MPI_Op op) {
+  static_assert(std::is_same_v<T, double> || std::is_same_v<T, long long> || std::is_same_v<T, int>);
+  const MPI_Datatype type =
+      std::is_same_v<T, double> ? MPI_DOUBLE : (std::is_same_v<T, long long> ? MPI_LONG_LONG : MPI_INT);
+  T out = v;
+  MPI_Allreduce(&v, &out, 1, type, op, comm);
   return out;
 }
-
-inline double global_min(MPI_Comm comm, double v) {
-  double out = v;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MIN, comm);
-  return out;
-}
-
-inline double global_sum(MPI_Comm comm, double v) {
-  double out = v;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, comm);
-  return out;
-}
-
-inline long long global_sum(MPI_Comm comm, long long v) {
-  long long out = v;
-  MPI_Allreduce(&v, &out, 1, MPI_LONG_LONG, MPI_SUM, comm);
-  return out;
-}
-
-inline int global_max(MPI_Comm comm, int v) {
-  int out = v;
-  MPI_Allreduce(&v, &out, 1, MPI_INT, MPI_MAX, comm);
-  return out;
-}
+template <class T>
+T global_max(MPI_Comm comm, T v) { return all_reduce(comm, v, MPI_MAX); }
+template <class T>
+T global_min(MPI_Comm comm, T v) { return all_reduce(comm, v, MPI_MIN); }
+template <class T>
+T global_sum(MPI_Comm comm, T v) { return all_reduce(comm, v, MPI_SUM); }
 
 /// Every rank's value, in rank order (on every rank).
 inline std::vector<double> all_gather(MPI_Comm comm, double v) {

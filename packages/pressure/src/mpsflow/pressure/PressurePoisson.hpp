@@ -33,7 +33,7 @@ struct PressureSystem {
   int num_unknowns = 0;
   int num_dirichlet = 0;
   int pinned_clusters = 0;       ///< clusters with no Dirichlet particle, each pinned at one particle
-  int cluster_sweeps = 0;        ///< label-propagation sweeps the cluster detection took
+  int cluster_rounds = 0;        ///< rounds of the cluster search's cross-rank merge (1 on one rank)
 };
 
 template <int D>

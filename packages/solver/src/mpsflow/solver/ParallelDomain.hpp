@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "mpsflow/neighbor/NeighborList.hpp"
-#include "mpsflow/parallel/Collective.hpp"
 #include "mpsflow/parallel/Decomposition.hpp"
 
 namespace mpsflow {

@@ -16,6 +16,7 @@
 #include "mpsflow/operators/Operators.hpp"
 #include "mpsflow/pressure/LinearSolver.hpp"
 #include "mpsflow/pressure/PressurePoisson.hpp"
+#include "mpsflow/parallel/Collective.hpp"
 #include "mpsflow/scene/Scene.hpp"
 #include "mpsflow/solver/ParallelDomain.hpp"
 #include "mpsflow/solver/Probes.hpp"
@@ -273,13 +274,12 @@ void Simulation<D>::Impl::advance(double dt) {
 
   // 4. PPE
   const LaplacianCoefficient a_of = ops->laplacian_coefficient();
-  int sweeps = 0;
-  int pinned = 0;
+  int rounds = 0;
   View<double*> row_gid;
   long long row_offset = 0;
   // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
-  pinned = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
-      ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &sweeps);
+  const int pinned = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
+      ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds);
   if (nranks > 1) {
     domain->refresh(ps, role);  // the pinned particle's ghosts are Dirichlet too
     row_offset = PressurePoisson<D>::number_rows_across_ranks(
@@ -287,7 +287,7 @@ void Simulation<D>::Impl::advance(double dt) {
   }
   PressureSystem sys = PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset);
   sys.pinned_clusters = pinned;
-  sys.cluster_sweeps = sweeps;
+  sys.cluster_rounds = rounds;
   timers.charge(Component::Assembly);
   last_solve = linear_solver->solve(sys.A, sys.b, sys.x);
   timers.add(Component::Assembly, last_solve.matrix_seconds);
