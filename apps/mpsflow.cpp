@@ -11,12 +11,17 @@
 #include <vector>
 
 #include "mpsflow/solver/CaseParameters.hpp"
+#include "mpsflow/solver/Checkpoint.hpp"
 #include "mpsflow/solver/Simulation.hpp"
 
 namespace {
 void usage(std::ostream& os) {
   os << "usage: mpsflow CASE.xml [--solver FILE.xml] [--scheme FILE.xml] [--overlay FILE.xml]... [--set KEY=VALUE]...\n"
+        "       mpsflow --restart RUN/checkpoints/checkpoint-STEP.h5 [--set KEY=VALUE]...\n"
         "       mpsflow --print-valid-params\n"
+        "  --restart FILE               continue a run from its checkpoint, in its directory (the case is the\n"
+        "                               checkpoint's; --set may change Time/End Time, Time/Maximum Steps,\n"
+        "                               Output/... and Parallel/..., nothing that changes the scene)\n"
         "  --solver/--scheme/--overlay  merge a ParameterList XML over the case (a solver file holds a\n"
         "                               \"Linear Solver\" sublist, a scheme file a \"Scheme\" sublist)\n"
         "  --set KEY=VALUE              override one entry; KEY is a path, e.g. Scheme/Laplacian=standard,\n"
@@ -35,7 +40,7 @@ int main(int argc, char** argv) {
     std::cout.setstate(std::ios::failbit);
     std::cerr.setstate(std::ios::failbit);
   }
-  std::string case_file;
+  std::string case_file, restart;
   std::vector<std::string> overlays, sets;
   bool print_valid = false, memory_limit = true;
   for (int i = 1; i < argc; ++i) {
@@ -51,6 +56,7 @@ int main(int argc, char** argv) {
     if (a == "--print-valid-params") print_valid = true;
     else if (a == "--solver" || a == "--scheme" || a == "--overlay") overlays.push_back(value());
     else if (a == "--set") sets.push_back(value());
+    else if (a == "--restart") restart = value();
     else if (a == "--ignore-memory-limit") memory_limit = false;
     else if (a == "-h" || a == "--help") { usage(std::cout); return 0; }
     else if (a.rfind("--kokkos-", 0) == 0) continue;  // Kokkos::initialize reads these (e.g. --kokkos-threads=2)
@@ -66,23 +72,44 @@ int main(int argc, char** argv) {
         std::cout, Teuchos::ParameterList::PrintOptions().showDoc(true).indent(2).showTypes(true));
     return 0;
   }
-  if (case_file.empty()) { usage(std::cerr); return 2; }
+  if (!restart.empty() && (!case_file.empty() || !overlays.empty())) {
+    std::cerr << "mpsflow: --restart continues the checkpoint's own case: give no case file or overlay with it "
+                 "(only --set)\n";
+    return 2;
+  }
+  if (case_file.empty() && restart.empty()) { usage(std::cerr); return 2; }
 
   Teuchos::RCP<Teuchos::ParameterList> params;
-  std::string source = case_file;
+  std::string source = restart.empty() ? case_file : restart;
   try {
-    params = mpsflow::read_case(case_file);
+    if (!restart.empty()) {
+      // The checkpoint's validated case, the --set changes, then the check that they change nothing that is
+      // simulated; the run continues in the checkpoint's run directory.
+      params = mpsflow::case_from_xml(mpsflow::checkpoint_parameters(restart), restart);
+      const Teuchos::ParameterList before = *params;
+      for (const auto& s : sets) mpsflow::apply_override(*params, s);
+      const std::string run_dir = mpsflow::checkpoint_run_directory(restart).string();
+      params->sublist("Output").set("Directory", run_dir);
+      mpsflow::validate_case(*params, source);
+      Teuchos::ParameterList was = before;
+      was.sublist("Output").set("Directory", run_dir);
+      mpsflow::check_restart_changes(was, *params, source);
+    } else {
+      params = mpsflow::read_case(case_file);
+    }
     for (const auto& f : overlays) {
       auto extra = mpsflow::read_case(f);
       params->setParameters(*extra);
       source += " + " + f;
     }
-    for (const auto& s : sets) {
-      mpsflow::apply_override(*params, s);
-      source += " + --set " + s;
+    if (restart.empty()) {
+      for (const auto& s : sets) {
+        mpsflow::apply_override(*params, s);
+        source += " + --set " + s;
+      }
+      mpsflow::validate_case(*params, source);
+      if (memory_limit) mpsflow::check_memory(*params, source);
     }
-    mpsflow::validate_case(*params, source);
-    if (memory_limit) mpsflow::check_memory(*params, source);
   } catch (const std::exception& e) {
     std::cerr << "mpsflow: " << e.what() << "\n";
     return 2;
@@ -93,8 +120,8 @@ int main(int argc, char** argv) {
   try {
     auto comm = Teuchos::DefaultComm<int>::getComm();
     const int dim = params->get<int>("Dimension");
-    if (dim == 2) mpsflow::Simulation<2>(params, comm).run();
-    else mpsflow::Simulation<3>(params, comm).run();
+    if (dim == 2) mpsflow::Simulation<2>(params, comm, restart).run();
+    else mpsflow::Simulation<3>(params, comm, restart).run();
   } catch (const std::exception& e) {
     std::cerr << "mpsflow: " << e.what() << "\n";
     rc = 1;

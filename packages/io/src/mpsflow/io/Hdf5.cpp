@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -23,7 +24,135 @@ void write_scalar_attribute(hid_t obj, const char* name, hid_t type, const void*
   H5Aclose(attr);
   H5Sclose(space);
 }
+void write_attributes(hid_t file, const Attributes& a, const std::string& path) {
+  for (const auto& [name, v] : a.reals) write_scalar_attribute(file, name.c_str(), H5T_NATIVE_DOUBLE, &v, path);
+  for (const auto& [name, v] : a.ints) write_scalar_attribute(file, name.c_str(), H5T_NATIVE_LLONG, &v, path);
+  for (const auto& [name, v] : a.strings) {
+    hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, v.size() + 1);
+    write_scalar_attribute(file, name.c_str(), type, v.c_str(), path);
+    H5Tclose(type);
+  }
+}
+
+/// H5Fopen without HDF5's own error stack on stderr (the caller says what went wrong, in one line).
+hid_t open_quietly(const std::string& p) {
+  H5E_auto2_t func = nullptr;
+  void* data = nullptr;
+  H5Eget_auto2(H5E_DEFAULT, &func, &data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t id = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  H5Eset_auto2(H5E_DEFAULT, func, data);
+  return id;
+}
+
+/// A file opened read-only and closed on every path out.
+struct ReadFile {
+  hid_t id;
+  std::string path;
+  explicit ReadFile(const std::string& p) : id(open_quietly(p)), path(p) {
+    if (id < 0) throw std::runtime_error("HDF5: cannot open " + p + " (missing, truncated or not an HDF5 file)");
+  }
+  ~ReadFile() { H5Fclose(id); }
+  hid_t attribute(const std::string& name) const {
+    if (H5Aexists(id, name.c_str()) <= 0) throw std::runtime_error("HDF5: " + path + " has no attribute " + name);
+    return H5Aopen(id, name.c_str(), H5P_DEFAULT);
+  }
+};
+
+template <class T>
+std::vector<T> read_rows(const std::string& path, const std::string& name, size_t first, size_t count, size_t* cols,
+                         hid_t mem_type) {
+  ReadFile f(path);
+  if (H5Lexists(f.id, name.c_str(), H5P_DEFAULT) <= 0) throw std::runtime_error("HDF5: no dataset " + name + " in " + path);
+  hid_t set = H5Dopen2(f.id, name.c_str(), H5P_DEFAULT);
+  hid_t space = H5Dget_space(set);
+  hsize_t dims[2] = {0, 1};
+  const int rank = H5Sget_simple_extent_ndims(space);
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  const size_t rows = dims[0], c = rank > 1 ? dims[1] : 1;
+  if (count == size_t(-1)) count = first <= rows ? rows - first : 0;
+  if (first + count > rows) {
+    H5Sclose(space);
+    H5Dclose(set);
+    throw std::runtime_error("HDF5: " + path + ": dataset " + name + " has " + std::to_string(rows) + " rows, not " +
+                             std::to_string(first + count));
+  }
+  std::vector<T> out(count * c);
+  if (!out.empty()) {
+    hsize_t start[2] = {first, 0}, n[2] = {count, c};
+    H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, n, nullptr);
+    hid_t mspace = H5Screate_simple(rank, n, nullptr);
+    const herr_t st = H5Dread(set, mem_type, mspace, space, H5P_DEFAULT, out.data());
+    H5Sclose(mspace);
+    if (st < 0) {
+      H5Sclose(space);
+      H5Dclose(set);
+      throw std::runtime_error("HDF5: read of " + name + " failed for " + path);
+    }
+  }
+  H5Sclose(space);
+  H5Dclose(set);
+  if (cols) *cols = c;
+  return out;
+}
 }  // namespace
+
+std::vector<double> read_hdf5_rows(const std::string& path, const std::string& name, size_t first, size_t count,
+                                   size_t* cols) {
+  return read_rows<double>(path, name, first, count, cols, H5T_NATIVE_DOUBLE);
+}
+
+std::vector<long long> read_hdf5_int_rows(const std::string& path, const std::string& name, size_t first,
+                                          size_t count) {
+  return read_rows<long long>(path, name, first, count, nullptr, H5T_NATIVE_LLONG);
+}
+
+size_t hdf5_rows(const std::string& path, const std::string& name) {
+  ReadFile f(path);
+  if (H5Lexists(f.id, name.c_str(), H5P_DEFAULT) <= 0) return 0;
+  hid_t set = H5Dopen2(f.id, name.c_str(), H5P_DEFAULT);
+  hid_t space = H5Dget_space(set);
+  hsize_t dims[2] = {0, 1};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  H5Sclose(space);
+  H5Dclose(set);
+  return dims[0];
+}
+
+double read_hdf5_real_attribute(const std::string& path, const std::string& name) {
+  ReadFile f(path);
+  hid_t a = f.attribute(name);
+  double v = 0.0;
+  const herr_t st = H5Aread(a, H5T_NATIVE_DOUBLE, &v);
+  H5Aclose(a);
+  check(st, "read of attribute " + name, path);
+  return v;
+}
+
+long long read_hdf5_int_attribute(const std::string& path, const std::string& name) {
+  ReadFile f(path);
+  hid_t a = f.attribute(name);
+  long long v = 0;
+  const herr_t st = H5Aread(a, H5T_NATIVE_LLONG, &v);
+  H5Aclose(a);
+  check(st, "read of attribute " + name, path);
+  return v;
+}
+
+std::string read_hdf5_string_attribute(const std::string& path, const std::string& name) {
+  ReadFile f(path);
+  hid_t a = f.attribute(name);
+  hid_t type = H5Aget_type(a);
+  const size_t size = H5Tget_size(type);
+  std::string v(size, '\0');
+  const herr_t st = H5Aread(a, type, v.data());
+  H5Tclose(type);
+  H5Aclose(a);
+  check(st, "read of attribute " + name, path);
+  v.resize(std::strlen(v.c_str()));
+  return v;
+}
 
 void write_hdf5(const std::string& path, const std::vector<Dataset>& sets, double time, long long step) {
   hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
@@ -52,8 +181,9 @@ void write_hdf5(const std::string& path, const std::vector<Dataset>& sets, doubl
 }
 
 void write_hdf5_collective(const std::string& path, MPI_Comm comm, const std::vector<Dataset>& local_sets,
-                           double time, long long step) {
+                           double time, long long step, const Attributes& attributes) {
 #ifndef H5_HAVE_PARALLEL
+  (void)attributes;
   (void)comm;
   (void)local_sets;
   (void)time;
@@ -87,6 +217,7 @@ void write_hdf5_collective(const std::string& path, MPI_Comm comm, const std::ve
   if (file < 0) throw std::runtime_error("HDF5: cannot create " + path);
   write_scalar_attribute(file, "time", H5T_NATIVE_DOUBLE, &time, path);
   write_scalar_attribute(file, "step", H5T_NATIVE_LLONG, &step, path);
+  write_attributes(file, attributes, path);
   hid_t dxpl = H5Pcreate(H5P_DATASET_XFER);
   H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE);
   for (size_t k = 0; k < ns; ++k) {
@@ -141,6 +272,13 @@ std::vector<double> read_hdf5_doubles(const std::string& path, const std::string
   if (rows) *rows = r;
   if (cols) *cols = c;
   return out;
+}
+
+void XdmfIndex::restore(const std::vector<double>& times, const std::vector<std::string>& files,
+                        const std::vector<size_t>& particles) {
+  entries_.clear();
+  for (size_t k = 0; k < times.size(); ++k) entries_.push_back({times[k], files[k], particles[k]});
+  write();
 }
 
 void XdmfIndex::add(double time, const std::string& h5_file, size_t particles) {

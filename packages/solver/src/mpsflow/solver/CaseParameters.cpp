@@ -9,6 +9,7 @@
 #include <Teuchos_XMLParameterListHelpers.hpp>
 #include <Teuchos_StrUtils.hpp>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
@@ -68,6 +69,14 @@ RCP<const ParameterList> output_valid_parameters() {
   v->set("Directory", "out/run", "where the run writes (created if missing)");
   v->set("Snapshot Interval", 0.05, "time between particle snapshots [s]; 0: first and last only", range(0.0, 1e6));
   v->set("Progress Interval", 5.0, "wall seconds between progress lines", range(0.0, 1e6));
+  v->set("Checkpoint Interval", 0.0,
+         "simulated time between checkpoints [s] (Directory/checkpoints/checkpoint-STEP.h5, restart with mpsflow "
+         "--restart FILE); 0: only the final state, which every run writes, failed or not",
+         range(0.0, 1e6));
+  v->set("Checkpoint Wall Interval", 0.0, "wall-clock minutes between checkpoints; 0: none by wall time",
+         range(0.0, 1e6));
+  v->set("Checkpoints Kept", 3, "the newest this many checkpoints stay on disk, older ones are removed",
+         rcp(new Teuchos::EnhancedNumberValidator<int>(1, 1000000)));
   return v;
 }
 
@@ -336,6 +345,81 @@ void apply_override(ParameterList& params, const std::string& assignment) {
     if (value == "true" || value == "false") { list->set(key, value == "true"); return; }
     list->set(key, value);
   }
+}
+
+namespace {
+/// The values of a list without its validators (XML writers do not know the enum validators).
+ParameterList values_only(const ParameterList& in) {
+  ParameterList out(in.name());
+  for (auto it = in.begin(); it != in.end(); ++it) {
+    const std::string& name = in.name(it);
+    const Teuchos::ParameterEntry& e = in.entry(it);
+    if (e.isList())
+      out.set(name, values_only(Teuchos::getValue<ParameterList>(e)));
+    else
+      out.setEntry(name, Teuchos::ParameterEntry(e.getAny(false), e.isDefault(), false, e.docString()));
+  }
+  return out;
+}
+
+/// Every entry as "path" -> value text, sublists flattened.
+void flatten(const ParameterList& list, const std::string& prefix, std::map<std::string, std::string>& out) {
+  for (auto it = list.begin(); it != list.end(); ++it) {
+    const std::string path = prefix + list.name(it);
+    const Teuchos::ParameterEntry& e = list.entry(it);
+    if (e.isList()) flatten(Teuchos::getValue<ParameterList>(e), path + "/", out);
+    else {
+      std::ostringstream os;
+      os.precision(17);  // a change in the last digits of a real is a change
+      e.getAny(false).print(os);
+      out[path] = os.str();
+    }
+  }
+}
+
+bool restart_may_change(const std::string& path) {
+  static const char* allowed[] = {"Time/End Time", "Time/Maximum Steps", "Output/", "Parallel/"};
+  for (const char* a : allowed)
+    if (path.rfind(a, 0) == 0) return true;
+  return false;
+}
+}  // namespace
+
+std::string case_to_xml(const ParameterList& params) {
+  std::ostringstream os;
+  Teuchos::writeParameterListToXmlOStream(values_only(params), os);
+  return os.str();
+}
+
+RCP<ParameterList> case_from_xml(const std::string& xml, const std::string& source) {
+  try {
+    return Teuchos::getParametersFromXmlString(xml);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(source + ": its parameter list does not parse: " + one_line(e.what()));
+  }
+}
+
+void check_restart_changes(const ParameterList& checkpoint, const ParameterList& restart, const std::string& source) {
+  std::map<std::string, std::string> before, after;
+  flatten(checkpoint, "", before);
+  flatten(restart, "", after);
+  std::string changed;
+  int count = 0;
+  auto note = [&](const std::string& path, const std::string& was, const std::string& now) {
+    if (restart_may_change(path)) return;
+    if (count++ < 3) changed += (changed.empty() ? "" : "; ") + ("\"" + path + "\" " + was + " -> " + now);
+  };
+  for (const auto& [path, v] : before) {
+    const auto it = after.find(path);
+    if (it == after.end()) note(path, "= " + v, "removed");
+    else if (it->second != v) note(path, "= " + v, it->second);
+  }
+  for (const auto& [path, v] : after)
+    if (!before.count(path)) note(path, "unset", v);
+  if (count > 0)
+    throw std::invalid_argument(source + ": a restart cannot change the scene or the method: " + changed +
+                                (count > 3 ? " (and " + std::to_string(count - 3) + " more)" : "") +
+                                "; valid changes: Time/End Time, Time/Maximum Steps, Output/..., Parallel/...");
 }
 
 RCP<ParameterList> read_case(const std::string& file) {

@@ -29,6 +29,17 @@ void check_memory(const Teuchos::ParameterList& params, const std::string& sourc
 /// Applies "Path/To/Entry=value": the type comes from the valid list (or the entry already set).
 void apply_override(Teuchos::ParameterList& params, const std::string& assignment);
 
+/// The list's values without validators, as XML (parameters.xml, a checkpoint's record of its case).
+std::string case_to_xml(const Teuchos::ParameterList& params);
+/// A case from XML text; throws naming `source` when it does not parse.
+Teuchos::RCP<Teuchos::ParameterList> case_from_xml(const std::string& xml, const std::string& source);
+
+/// The entries a restart may change: when the run ends, how it writes and how it is distributed, never what
+/// it simulates. Throws, naming `source`, every other entry whose value differs between the checkpoint's
+/// validated list and the restart's.
+void check_restart_changes(const Teuchos::ParameterList& checkpoint, const Teuchos::ParameterList& restart,
+                           const std::string& source);
+
 /// Reads a case XML; throws naming the file when it cannot be read or parsed.
 Teuchos::RCP<Teuchos::ParameterList> read_case(const std::string& file);
 

@@ -35,6 +35,7 @@ class ParallelDomain {
   bool root() const { return rank_ == 0; }  ///< rank 0 writes the logs, the summary and the console
   long long repartitions() const { return repartitions_; }
   long long migrated() const { return migrated_; }
+  void restore_repartitions(long long r) { repartitions_ = r; }
 
   /// This rank's first particles from the whole set every rank built: every size-th particle by id, then
   /// Zoltan2 cuts space and each particle moves to the rank that owns its box. Collective.
@@ -42,6 +43,13 @@ class ParallelDomain {
     if (!dec_) return all;
     ParticleSet<D> mine = every_nth(all);
     dec_->partition(mine);
+    return mine;
+  }
+
+  /// A restart's particles (each rank some rows of a checkpoint): cut space and move each particle to the
+  /// rank that owns its box. Collective.
+  ParticleSet<D> restart_share(ParticleSet<D> mine) {
+    if (dec_) dec_->partition(mine);
     return mine;
   }
 

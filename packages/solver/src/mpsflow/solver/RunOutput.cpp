@@ -4,8 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
+#include <iostream>
+#include <iterator>
 
 #include "mpsflow/parallel/Collective.hpp"
+#include "mpsflow/solver/CaseParameters.hpp"
 
 namespace mpsflow {
 
@@ -30,19 +33,6 @@ std::string json_escape(const std::string& in) {
   return out;
 }
 
-/// The values of a list without its validators (XML writers do not know the enum validators).
-Teuchos::ParameterList values_only(const Teuchos::ParameterList& in) {
-  Teuchos::ParameterList out(in.name());
-  for (auto it = in.begin(); it != in.end(); ++it) {
-    const std::string& name = in.name(it);
-    const Teuchos::ParameterEntry& e = in.entry(it);
-    if (e.isList())
-      out.set(name, values_only(Teuchos::getValue<Teuchos::ParameterList>(e)));
-    else
-      out.setEntry(name, Teuchos::ParameterEntry(e.getAny(false), e.isDefault(), false, e.docString()));
-  }
-  return out;
-}
 }  // namespace
 
 template <int D>
@@ -68,12 +58,41 @@ FluidMotion fluid_motion(const ParticleSet<D>& ps, MPI_Comm mpi) {
   return {count, count ? std::sqrt(sum2 / count) : 0.0, std::sqrt(max2)};
 }
 
+namespace {
+/// Keeps the header and the first `rows` complete lines of a CSV log (a killed run may have written more, or
+/// torn its last line); returns how many data rows it kept.
+long long truncate_log(const fs::path& file, long long rows) {
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  size_t end = 0;
+  long long kept = -1;  // the header is line 0
+  while (kept < rows) {
+    const size_t nl = text.find('\n', end);
+    if (nl == std::string::npos) break;
+    end = nl + 1;
+    ++kept;
+  }
+  const fs::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out.write(text.data(), std::streamsize(end));
+  }
+  fs::rename(tmp, file);
+  return std::max(kept, 0LL);
+}
+}  // namespace
+
 template <int D>
-RunOutput<D>::RunOutput(fs::path dir, std::vector<ProbeDefinition> probes, MPI_Comm mpi, bool root)
+RunOutput<D>::RunOutput(fs::path dir, std::vector<ProbeDefinition> probes, MPI_Comm mpi, bool root,
+                        const RunState* resume)
     : dir_(std::move(dir)), probes_(std::move(probes)), mpi_(mpi), root_(root) {
   if (root_) fs::create_directories(dir_ / "snapshots");
   MPI_Barrier(mpi_);  // every rank writes snapshots into it
   probe_values_.resize(probes_.size());  // every rank samples (collectively); rank 0 writes
+  if (resume) {
+    resume_from(*resume);
+    return;
+  }
   if (!root_) return;
   xdmf_ = std::make_unique<io::XdmfIndex>((dir_ / "particles.xdmf").string());
   step_log_.open(dir_ / "steps.csv");
@@ -86,8 +105,58 @@ RunOutput<D>::RunOutput(fs::path dir, std::vector<ProbeDefinition> probes, MPI_C
 }
 
 template <int D>
+void RunOutput<D>::resume_from(const RunState& state) {
+  snapshot_count_ = int(global_max(mpi_, (long long)state.snapshot_times.size()));  // rank 0 holds the history
+  if (!root_) return;
+  probe_time_ = state.probe_time;
+  probe_values_ = state.probe_values;
+  probe_values_.resize(probes_.size());
+  snapshot_times_ = state.snapshot_times;
+  snapshot_particles_ = state.snapshot_particles;
+  std::vector<std::string> files;
+  for (int k = 0; k < snapshot_count_; ++k) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "snapshots/particles_%05d.h5", k);
+    files.push_back(name);
+  }
+  // Snapshots a killed run wrote after the checkpoint are rewritten by this one; any beyond go now.
+  for (const auto& e : fs::directory_iterator(dir_ / "snapshots")) {
+    int k = -1;
+    if (std::sscanf(e.path().filename().c_str(), "particles_%d.h5", &k) == 1 && k >= snapshot_count_)
+      fs::remove(e.path());
+  }
+  xdmf_ = std::make_unique<io::XdmfIndex>((dir_ / "particles.xdmf").string());
+  xdmf_->restore(snapshot_times_, files, snapshot_particles_);
+  for (const char* log : {"steps.csv", "probes.csv"}) {
+    const long long kept = truncate_log(dir_ / log, state.step);
+    if (kept < state.step)
+      std::cerr << "warning: " << (dir_ / log).string() << " held " << kept << " of the " << state.step
+                << " rows before the checkpoint; the rows of the restarted steps follow them\n";
+  }
+  step_log_.open(dir_ / "steps.csv", std::ios::app);
+  probe_csv_.open(dir_ / "probes.csv", std::ios::app);
+}
+
+template <int D>
+void RunOutput<D>::save_histories(RunState& state) const {
+  state.snapshot_times = snapshot_times_;
+  state.snapshot_particles = snapshot_particles_;
+  state.probe_time = probe_time_;
+  state.probe_values = probe_values_;
+}
+
+template <int D>
+void RunOutput<D>::flush() {
+  if (!root_) return;
+  step_log_.flush();
+  probe_csv_.flush();
+}
+
+template <int D>
 void RunOutput<D>::write_parameters(const Teuchos::ParameterList& params) const {
-  if (root_) Teuchos::writeParameterListToXmlFile(values_only(params), (dir_ / "parameters.xml").string());
+  if (!root_) return;
+  std::ofstream os(dir_ / "parameters.xml");
+  os << case_to_xml(params);
 }
 
 template <int D>
@@ -117,7 +186,10 @@ void RunOutput<D>::write_snapshot(const ParticleSet<D>& ps, double t, long long 
   std::snprintf(name, sizeof(name), "snapshots/particles_%05d.h5", snapshot_count_++);
   io::write_hdf5_collective((dir_ / name).string(), mpi_, {pos, vel, pr, nd, kind, id}, t, step);
   const long long total = global_sum(mpi_, (long long)n);
-  if (root_) xdmf_->add(t, name, size_t(total));
+  if (!root_) return;
+  snapshot_times_.push_back(t);
+  snapshot_particles_.push_back(size_t(total));
+  xdmf_->add(t, name, size_t(total));
 }
 
 template <int D>
@@ -143,6 +215,7 @@ void RunOutput<D>::log_step(long long step, double t, double dt, const LinearSol
             << dirichlet << "," << sys.pinned_clusters;
   for (int c = 0; c < Timers::N; ++c) step_log_ << "," << std::setprecision(4) << timers.step(Component(c));
   step_log_ << "," << wall << "," << m.count << "," << std::setprecision(6) << m.rms_speed << "," << m.max_speed << "\n";
+  step_log_.flush();  // one whole row per write: a killed run leaves no torn row
 }
 
 template <int D>

@@ -17,6 +17,7 @@
 #include "mpsflow/io/Hdf5.hpp"
 #include "mpsflow/pressure/LinearSolver.hpp"
 #include "mpsflow/pressure/PressurePoisson.hpp"
+#include "mpsflow/solver/Checkpoint.hpp"
 #include "mpsflow/solver/Probes.hpp"
 #include "mpsflow/solver/Simulation.hpp"
 #include "mpsflow/solver/Timers.hpp"
@@ -42,7 +43,11 @@ template <int D>
 class RunOutput {
  public:
   /// Creates `dir`/snapshots (rank 0, then a barrier) and, on rank 0, opens steps.csv and probes.csv.
-  RunOutput(std::filesystem::path dir, std::vector<ProbeDefinition> probes, MPI_Comm mpi, bool root);
+  /// With `resume` (a restart), the run's files continue from that state instead: steps.csv and probes.csv
+  /// keep their header and the rows of its steps (a killed run's later rows go), the XDMF index its
+  /// snapshots (later snapshot files are removed), the probe history comes from the checkpoint.
+  RunOutput(std::filesystem::path dir, std::vector<ProbeDefinition> probes, MPI_Comm mpi, bool root,
+            const RunState* resume = nullptr);
 
   const std::filesystem::path& directory() const { return dir_; }
   /// parameters.xml: the run's fully-defaulted list (values only).
@@ -54,11 +59,16 @@ class RunOutput {
   /// One row of steps.csv (collective: the PPE sizes and the fluid motion are global).
   void log_step(long long step, double t, double dt, const LinearSolver::Result& solve, const PressureSystem& sys,
                 const Timers& timers, double wall, const ParticleSet<D>& ps);
+  /// The snapshot and probe histories into a checkpoint's state (rank 0's are the ones written).
+  void save_histories(RunState& state) const;
+  /// steps.csv and probes.csv on disk up to the last row written.
+  void flush();
   /// probes.h5 (rank 0) and summary.json with each rank's particles and timers (collective).
   void finish(const RunSummary& summary, const RunDescription& run, long long escaped_here, long long repartitions,
               const Timers& timers, const ParticleSet<D>& ps, double t, long long step);
 
  private:
+  void resume_from(const RunState& state);
   void write_summary(const RunSummary& summary, const RunDescription& run, long long escaped_here,
                      long long repartitions, const Timers& timers, const ParticleSet<D>& ps) const;
 
@@ -70,6 +80,8 @@ class RunOutput {
   std::ofstream step_log_, probe_csv_;
   std::vector<double> probe_time_;
   std::vector<std::vector<double>> probe_values_;
+  std::vector<double> snapshot_times_;
+  std::vector<size_t> snapshot_particles_;
   int snapshot_count_ = 0;
 };
 

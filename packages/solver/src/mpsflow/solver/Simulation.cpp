@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <exception>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +19,8 @@
 #include "mpsflow/pressure/PressurePoisson.hpp"
 #include "mpsflow/parallel/Collective.hpp"
 #include "mpsflow/scene/Scene.hpp"
+#include "mpsflow/solver/CaseParameters.hpp"
+#include "mpsflow/solver/Checkpoint.hpp"
 #include "mpsflow/solver/ParallelDomain.hpp"
 #include "mpsflow/solver/Probes.hpp"
 #include "mpsflow/solver/RunOutput.hpp"
@@ -71,6 +74,13 @@ struct Simulation<D>::Impl {
   fs::path out_dir;
   double snapshot_interval = 0.05, progress_interval = 5.0;
   std::unique_ptr<RunOutput<D>> output;
+  // checkpoints and restart
+  std::string restart_from;  ///< the checkpoint this run continues from ("" for a new run)
+  RunState resumed;          ///< its state
+  double checkpoint_interval = 0.0, checkpoint_wall_seconds = 0.0;
+  int checkpoints_kept = 3;
+  double next_snapshot = -1.0, next_checkpoint = -1.0;
+  double wall_before = 0.0;  ///< wall seconds of the run's earlier pieces (before the restart)
 
   // MPI: one rank, or a domain decomposition with ghosts (ParallelDomain)
   std::unique_ptr<ParallelDomain<D>> domain;
@@ -104,6 +114,10 @@ struct Simulation<D>::Impl {
   void check_state() const;
   void remove_escaped();
   long long escaped = 0;
+  /// Everything but the particles that a checkpoint holds.
+  RunState state(double wall_now) const;
+  /// A checkpoint of the current particles with `st` (collective); rank 0 names it on the console.
+  void write_checkpoint_of(const RunState& st);
 };
 
 template <int D>
@@ -150,21 +164,54 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
     grid_hi[k] = scene.tank_lo[k] + scene.tank_size[k] + margin;
   }
   search.bound_to(grid_lo, grid_hi);
-  const HostParticles host = build_particles(scene, D, scheme.max_radius());
-  ps = domain->initial_share(to_particle_set<D>(host));
-  summary.particles = host.size();
-  summary.fluid = host.count(Kind::Fluid);
-  summary.wall = host.count(Kind::Wall);
-  summary.dummy = host.count(Kind::Dummy);
+  checkpoint_interval = out.get<double>("Checkpoint Interval");
+  checkpoint_wall_seconds = 60.0 * out.get<double>("Checkpoint Wall Interval");
+  checkpoints_kept = out.get<int>("Checkpoints Kept");
+  next_snapshot = snapshot_interval > 0 ? 0.0 : -1.0;
+  next_checkpoint = checkpoint_interval > 0 ? checkpoint_interval : -1.0;
+  if (restart_from.empty()) {
+    const HostParticles host = build_particles(scene, D, scheme.max_radius());
+    ps = domain->initial_share(to_particle_set<D>(host));
+    summary.particles = host.size();
+    summary.fluid = host.count(Kind::Fluid);
+    summary.wall = host.count(Kind::Wall);
+    summary.dummy = host.count(Kind::Dummy);
+  } else {
+    ps = domain->restart_share(read_checkpoint<D>(restart_from, mpi, resumed));
+    t = resumed.t;
+    step = resumed.step;
+    escaped = resumed.escaped;
+    wall_before = resumed.wall_seconds;
+    summary.particles = resumed.particles;
+    summary.fluid = resumed.fluid;
+    summary.wall = resumed.wall;
+    summary.dummy = resumed.dummy;
+    summary.ppe_iterations = resumed.ppe_iterations;
+    summary.max_ppe_iterations = resumed.max_ppe_iterations;
+    timers.restore_totals(resumed.timer_totals);
+    domain->restore_repartitions(resumed.repartitions);
+    // The schedules continue; an interval changed on restart counts from the checkpoint's time.
+    if (snapshot_interval > 0)
+      next_snapshot = resumed.next_snapshot >= 0 && resumed.next_snapshot <= t + snapshot_interval + 1e-12
+                          ? resumed.next_snapshot
+                          : t + snapshot_interval;
+    if (checkpoint_interval > 0)
+      next_checkpoint = resumed.next_checkpoint > t && resumed.next_checkpoint <= t + checkpoint_interval + 1e-12
+                            ? resumed.next_checkpoint
+                            : t + checkpoint_interval;
+  }
   summary.output_directory = out_dir.string();
 
   const Index n = ps.size();
   grad = View<double* [D]>("mpsflow::Simulation::grad", n);
   rhs = View<double*>("mpsflow::Simulation::rhs", n);
 
-  output = std::make_unique<RunOutput<D>>(out_dir, probes, mpi, root);
+  output = std::make_unique<RunOutput<D>>(out_dir, probes, mpi, root, restart_from.empty() ? nullptr : &resumed);
   output->write_parameters(*params);
   if (!root) return;  // rank 0 alone writes to the console
+  if (!restart_from.empty())
+    std::cout << "mpsflow: restart from " << restart_from << " at step " << step << " (t = " << t << " s), on "
+              << nranks << " rank" << (nranks > 1 ? "s" : "") << "\n";
   std::cout << "mpsflow: case \"" << case_name << "\", " << D << "D, scheme " << scheme.name() << ", d0 = "
             << scene.d0 << " m\n"
             << "  particles: " << summary.particles << " (fluid " << summary.fluid << ", wall " << summary.wall
@@ -421,9 +468,39 @@ void Simulation<D>::Impl::check_state() const {
 }
 
 template <int D>
-Simulation<D>::Simulation(RCP<ParameterList> params, RCP<const Teuchos::Comm<int>> comm)
+RunState Simulation<D>::Impl::state(double wall_now) const {
+  RunState st;
+  st.t = t;
+  st.step = step;
+  st.next_snapshot = next_snapshot;
+  st.next_checkpoint = next_checkpoint;
+  st.wall_seconds = wall_now;
+  st.escaped = escaped;
+  st.repartitions = domain->repartitions();
+  st.ppe_iterations = summary.ppe_iterations;
+  st.max_ppe_iterations = summary.max_ppe_iterations;
+  st.particles = summary.particles;
+  st.fluid = summary.fluid;
+  st.wall = summary.wall;
+  st.dummy = summary.dummy;
+  st.timer_totals = timers.totals();
+  output->save_histories(st);
+  st.parameters_xml = case_to_xml(*params);
+  return st;
+}
+
+template <int D>
+void Simulation<D>::Impl::write_checkpoint_of(const RunState& st) {
+  output->flush();  // the logs hold every row up to this step before the checkpoint says it is done
+  const fs::path file = write_checkpoint<D>(out_dir, ps, st, mpi, checkpoints_kept);
+  if (root) std::cout << "  checkpoint at step " << step << " (t = " << fmt(t, 6) << " s): " << file.string() << std::endl;
+}
+
+template <int D>
+Simulation<D>::Simulation(RCP<ParameterList> params, RCP<const Teuchos::Comm<int>> comm, const std::string& restart_from)
     : impl_(std::make_unique<Impl>()) {
   impl_->params = params;
+  impl_->restart_from = restart_from;
   impl_->setup(comm);
 }
 
@@ -435,17 +512,21 @@ RunSummary Simulation<D>::run() {
   Impl& s = *impl_;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  double next_snapshot = s.snapshot_interval > 0 ? 0.0 : -1.0;
-  double last_progress = 0.0;
+  double& next_snapshot = s.next_snapshot;
+  double last_progress = 0.0, last_checkpoint_wall = 0.0;
   auto finish = [&](const std::string& status) {
     s.summary.status = status;
     s.summary.steps = s.step;
     s.summary.end_time = s.t;
-    s.summary.wall_seconds = elapsed();
+    s.summary.wall_seconds = s.wall_before + elapsed();
     s.summary.particle_steps_per_second =
         s.summary.wall_seconds > 0 ? double(s.summary.particles) * s.step / s.summary.wall_seconds : 0.0;
     const RunDescription run{s.case_name, s.scheme.name(), s.linear_solver->description(), s.nranks};
+    // The final state, failed or not, is a checkpoint. Its history leaves out the end-of-run snapshot: a run
+    // continued from it goes on as if it had not stopped (that snapshot's slot is rewritten).
+    const RunState final_state = s.state(s.summary.wall_seconds);
     s.output->finish(s.summary, run, s.escaped, s.domain->repartitions(), s.timers, s.ps, s.t, s.step);
+    s.write_checkpoint_of(final_state);
   };
   // SIGINT / SIGTERM end the run at the end of the current step, with everything written.
   auto old_int = std::signal(SIGINT, request_stop);
@@ -455,8 +536,10 @@ RunSummary Simulation<D>::run() {
     ~RestoreSignals() { std::signal(SIGINT, a); std::signal(SIGTERM, b); }
   } restore{old_int, old_term};
   try {
-    s.output->write_snapshot(s.ps, s.t, s.step);
-    if (next_snapshot >= 0) next_snapshot += s.snapshot_interval;
+    if (s.restart_from.empty()) {
+      s.output->write_snapshot(s.ps, s.t, s.step);
+      if (next_snapshot >= 0) next_snapshot += s.snapshot_interval;
+    }
     while (s.t < s.end_time - 1e-12 && (s.max_steps < 0 || s.step < s.max_steps)) {
       s.timers.new_step();
       const auto step_start = std::chrono::steady_clock::now();
@@ -475,6 +558,20 @@ RunSummary Simulation<D>::run() {
       s.summary.max_ppe_iterations = std::max(s.summary.max_ppe_iterations, s.last_solve.iterations);
       s.output->log_step(s.step, s.t, dt, s.last_solve, s.last_system, s.timers,
                          std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count(), s.ps);
+      // Checkpoints by simulated time, and by wall time as rank 0's clock says (every rank takes it together).
+      bool due = s.next_checkpoint >= 0 && s.t >= s.next_checkpoint - 1e-12 && s.t < s.end_time - 1e-12;
+      if (due) s.next_checkpoint += s.checkpoint_interval;
+      if (s.checkpoint_wall_seconds > 0) {
+        int by_wall = s.root && elapsed() - last_checkpoint_wall >= s.checkpoint_wall_seconds;
+        if (s.nranks > 1) by_wall = global_max(s.mpi, by_wall);
+        due = due || (by_wall && s.t < s.end_time - 1e-12);
+      }
+      if (due) {
+        s.timers.mark();
+        s.write_checkpoint_of(s.state(s.wall_before + elapsed()));
+        s.timers.charge(Component::Output);
+        last_checkpoint_wall = elapsed();
+      }
       // A signal on any rank stops every rank at the end of this step.
       const int stop = s.nranks > 1 ? global_max(s.mpi, int(g_stop_signal)) : int(g_stop_signal);
       if (stop)
@@ -500,7 +597,15 @@ RunSummary Simulation<D>::run() {
       std::fflush(stderr);
       MPI_Abort(s.mpi, 1);
     }
-    finish(std::string("failed: ") + e.what());
+    const std::exception_ptr failure = std::current_exception();
+    try {
+      finish(std::string("failed: ") + e.what());
+    } catch (const std::exception& again) {  // e.g. the disk that failed the run fails its last writes too
+      if (s.root)
+        std::cerr << "mpsflow: the run failed (" << e.what() << ") and its final state could not be written: "
+                  << again.what() << "\n";
+      std::rethrow_exception(failure);
+    }
     if (s.root)
       std::cerr << "mpsflow: run failed: " << e.what() << "\n  the last state, probes and summary are in "
                 << s.out_dir.string() << "\n";

@@ -29,7 +29,10 @@ struct RunSummary {
 template <int D>
 class Simulation {
  public:
-  Simulation(Teuchos::RCP<Teuchos::ParameterList> params, Teuchos::RCP<const Teuchos::Comm<int>> comm);
+  /// With `restart_from` (a checkpoint file) the run continues from that state in its directory; `params`
+  /// is then the checkpoint's list with the restart's changes (check_restart_changes).
+  Simulation(Teuchos::RCP<Teuchos::ParameterList> params, Teuchos::RCP<const Teuchos::Comm<int>> comm,
+             const std::string& restart_from = "");
   ~Simulation();
   /// Runs to the end time. On failure the last state, the probes and the summary are still written,
   /// then the error is rethrown.

@@ -30,6 +30,9 @@ class Timers {
   void new_step() { step_.fill(0.0); }
   double step(Component c) const { return step_[int(c)]; }
   double total(Component c) const { return total_[int(c)]; }
+  const std::array<double, N>& totals() const { return total_; }
+  /// A restarted run's totals continue from its checkpoint's.
+  void restore_totals(const std::array<double, N>& t) { total_ = t; }
 
  private:
   Kokkos::Timer clock_;
