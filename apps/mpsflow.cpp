@@ -17,11 +17,11 @@
 namespace {
 void usage(std::ostream& os) {
   os << "usage: mpsflow CASE.xml [--solver FILE.xml] [--scheme FILE.xml] [--overlay FILE.xml]... [--set KEY=VALUE]...\n"
-        "       mpsflow --restart RUN/checkpoints/checkpoint-STEP.h5 [--set KEY=VALUE]...\n"
+        "       mpsflow --restart RUN/checkpoints/checkpoint-STEP.h5|RUN [--set KEY=VALUE]...\n"
         "       mpsflow --print-valid-params\n"
-        "  --restart FILE               continue a run from its checkpoint, in its directory (the case is the\n"
-        "                               checkpoint's; --set may change Time/End Time, Time/Maximum Steps,\n"
-        "                               Output/... and Parallel/..., nothing that changes the scene)\n"
+        "  --restart FILE|RUN           continue a run from a checkpoint (for a run directory: its newest) in\n"
+        "                               the run's directory, with the checkpoint's case; --set may change\n"
+        "                               Time/End Time, Time/Maximum Steps, Output/... and Parallel/...\n"
         "  --solver/--scheme/--overlay  merge a ParameterList XML over the case (a solver file holds a\n"
         "                               \"Linear Solver\" sublist, a scheme file a \"Scheme\" sublist)\n"
         "  --set KEY=VALUE              override one entry; KEY is a path, e.g. Scheme/Laplacian=standard,\n"
@@ -85,6 +85,8 @@ int main(int argc, char** argv) {
     if (!restart.empty()) {
       // The checkpoint's validated case, the --set changes, then the check that they change nothing that is
       // simulated; the run continues in the checkpoint's run directory.
+      restart = mpsflow::resolve_checkpoint(restart);
+      source = restart;
       params = mpsflow::case_from_xml(mpsflow::checkpoint_parameters(restart), restart);
       const Teuchos::ParameterList before = *params;
       for (const auto& s : sets) mpsflow::apply_override(*params, s);

@@ -291,3 +291,45 @@ set_tests_properties(input_range_error_one_line PROPERTIES LABELS unit
 add_test(NAME input_set_wrong_type COMMAND mpsflow ${tank2} "--set" "Time/End Time=abc" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_set_wrong_type PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "\"End Time\" takes a real number[^\n]*not \"abc\"")
+
+# ---------------------------------------------------------------- checkpoints and restart (doc/reliability.md)
+# 50 + restart + 50 steps of the excited tank and 100 + 100 of the coarse dam break (Courant dt, collisions,
+# to t = 0.4 s) against the same runs made straight: the same particles, probes and logs, bitwise (the step is
+# deterministic for a given thread count: the cell sort keeps index order, reductions are static).
+set(restart_eq ${CMAKE_SOURCE_DIR}/test/scripts/restart_equivalence.sh)
+add_test(NAME restart_equivalence_tank
+         COMMAND bash ${restart_eq} $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/out/restart_tank 100 50 0 1 1
+                 ${tank3} --set "Time/End Time=0.245" --set "Output/Snapshot Interval=0.02"
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+add_test(NAME restart_equivalence_dam_break
+         COMMAND bash ${restart_eq} $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/out/restart_dam_break 200 100 0 1 1
+                 ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
+                 --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+# kill -9 after a checkpoint, and inside a checkpoint write (MPSFLOW_TEST_FAULT), then restart from what is on disk.
+add_test(NAME restart_after_kill
+         COMMAND bash ${CMAKE_SOURCE_DIR}/test/scripts/kill_restart.sh $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/out/restart_kill
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(restart_equivalence_tank restart_equivalence_dam_break restart_after_kill PROPERTIES
+                     LABELS "unit;restart" ENVIRONMENT "${MPSFLOW_TEST_ENV}" TIMEOUT 600
+                     PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
+set_tests_properties(restart_equivalence_tank PROPERTIES FIXTURES_SETUP restart_tank)
+# A restart may change the end and the output, not the scene: one line naming the entry and what may change.
+add_test(NAME restart_refuses_scene_change
+         COMMAND mpsflow --restart ${CMAKE_BINARY_DIR}/out/restart_tank/restarted --set "Scene/Particle Spacing=0.02"
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(restart_refuses_scene_change PROPERTIES LABELS "unit;restart" FIXTURES_REQUIRED restart_tank
+  ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION "checkpoint-0000000100.h5: a restart cannot change the scene or the method: \"Scene/Particle Spacing\" = 0.01 -> 0.02; valid changes: Time/End Time")
+# A checkpoint from 2 ranks restarted on 3 and on 1 (the 3D tank, 100 + 145 steps) against 1 rank straight: the
+# ranks sum in another order, so the PPE stops at other iterates of the same matrix; allowed 1e-6 of each field's
+# scale (measured: pressure 1.6e-13, probe A 8e-15 of theirs).
+foreach(np 3 1)
+  add_test(NAME mpi_restart_2_to_${np}
+           COMMAND bash ${restart_eq} $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/out/mpi_restart_2_to_${np}
+                   245 100 1e-6 2 ${np} ${tank3} --set "Time/End Time=0.245"
+           WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(mpi_restart_2_to_${np} PROPERTIES LABELS "mpi;restart" ENVIRONMENT "${MPSFLOW_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE}"
+                       TIMEOUT 600 PROCESSORS 2 PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
+endforeach()

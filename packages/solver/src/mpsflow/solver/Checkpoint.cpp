@@ -80,6 +80,20 @@ fs::path checkpoint_run_directory(const std::string& file) {
   return dir.filename() == "checkpoints" ? dir.parent_path() : dir;
 }
 
+std::string resolve_checkpoint(const std::string& path) {
+  if (!fs::is_directory(path)) return path;
+  fs::path dir = path;
+  if (fs::is_directory(dir / "checkpoints")) dir /= "checkpoints";
+  std::vector<fs::path> found;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("checkpoint-", 0) == 0 && e.path().extension() == ".h5") found.push_back(e.path());
+  }
+  if (found.empty()) throw std::runtime_error(path + ": no checkpoint-*.h5 in " + dir.string());
+  std::sort(found.begin(), found.end());
+  return found.back().string();
+}
+
 std::string checkpoint_parameters(const std::string& file) {
   std::string format;
   try {

@@ -58,6 +58,10 @@ ParticleSet<D> read_checkpoint(const std::string& file, MPI_Comm mpi, RunState& 
 /// The parameter list stored in a checkpoint (XML), without reading its particles.
 std::string checkpoint_parameters(const std::string& file);
 
+/// The checkpoint file `path` names: the file itself, or for a run directory (or its checkpoints/ folder)
+/// the newest complete checkpoint in it. Throws when there is none.
+std::string resolve_checkpoint(const std::string& path);
+
 /// The run directory a checkpoint belongs to: RUN for RUN/checkpoints/checkpoint-X.h5.
 std::filesystem::path checkpoint_run_directory(const std::string& file);
 
