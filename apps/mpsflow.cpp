@@ -6,6 +6,7 @@
 #include <Teuchos_GlobalMPISession.hpp>
 #include <mpi.h>
 #include <Teuchos_XMLParameterListHelpers.hpp>
+#include <csignal>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -21,7 +22,8 @@ void usage(std::ostream& os) {
         "       mpsflow --print-valid-params\n"
         "  --restart FILE|RUN           continue a run from a checkpoint (for a run directory: its newest) in\n"
         "                               the run's directory, with the checkpoint's case; --set may change\n"
-        "                               Time/End Time, Time/Maximum Steps, Output/... and Parallel/...\n"
+        "                               Time/End Time, Time/Maximum Steps, Output/..., Parallel/... and\n"
+        "                               Linear Solver/...\n"
         "  --solver/--scheme/--overlay  merge a ParameterList XML over the case (a solver file holds a\n"
         "                               \"Linear Solver\" sublist, a scheme file a \"Scheme\" sublist)\n"
         "  --set KEY=VALUE              override one entry; KEY is a path, e.g. Scheme/Laplacian=standard,\n"
@@ -32,6 +34,9 @@ void usage(std::ostream& os) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file size limit (ulimit -f) is a failed write that the run reports and survives (its last checkpoint
+  // whole), not a kill; HDF5 may still write when it closes a file that failed.
+  std::signal(SIGXFSZ, SIG_IGN);
   Teuchos::GlobalMPISession mpi(&argc, &argv, nullptr);
   // Every rank reads and checks the same case; rank 0 alone says what is wrong with it.
   int me = 0;

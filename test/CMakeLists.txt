@@ -311,7 +311,12 @@ add_test(NAME restart_after_kill
          COMMAND bash ${CMAKE_SOURCE_DIR}/test/scripts/kill_restart.sh $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/out/restart_kill
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(restart_equivalence_tank restart_equivalence_dam_break restart_after_kill PROPERTIES
+# A file size limit reached mid-run, the output directory removed, a second SIGINT in a long PPE solve.
+add_test(NAME output_faults
+         COMMAND bash ${CMAKE_SOURCE_DIR}/test/scripts/output_faults.sh $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/out/output_faults
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(restart_equivalence_tank restart_equivalence_dam_break restart_after_kill output_faults PROPERTIES
                      LABELS "unit;restart" ENVIRONMENT "${MPSFLOW_TEST_ENV}" TIMEOUT 600
                      PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
 set_tests_properties(restart_equivalence_tank PROPERTIES FIXTURES_SETUP restart_tank)

@@ -1,6 +1,8 @@
 #include "mpsflow/io/Hdf5.hpp"
 
 #include <hdf5.h>
+#include <sys/resource.h>
+#include <sys/statvfs.h>
 
 #include <algorithm>
 #include <cstring>
@@ -14,8 +16,60 @@ namespace mpsflow::io {
 
 namespace {
 void check(herr_t status, const std::string& what, const std::string& path) {
-  if (status < 0) throw std::runtime_error("HDF5: " + what + " failed for " + path);
+  if (status < 0) throw std::runtime_error("HDF5: " + what + " failed for " + path + " (disk full or file size limit?)");
 }
+/// An HDF5 identifier closed when it goes out of scope, on every path out: a failed write leaves no open
+/// file for the library to flush at exit (after MPI is gone).
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() { release(); }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  operator hid_t() const { return id_; }
+  herr_t release() {
+    const herr_t s = id_ >= 0 ? close_(id_) : 0;
+    id_ = -1;
+    return s;
+  }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+/// Bytes a file of these datasets and attributes takes at most (data plus HDF5's headers, generously).
+double file_bytes(const std::vector<size_t>& values, const Attributes& a) {
+  double b = 64.0 * 1024;
+  for (size_t v : values) b += 8.0 * v + 4096.0;
+  for (const auto& [name, v] : a.strings) b += double(v.size()) + 1024.0;
+  return b;
+}
+
+/// Refuses a write that cannot fit, before HDF5 starts it: HDF5 does not recover from a write that fails
+/// half way (the file stays open and the library crashes at exit), so a full disk or a file size limit
+/// (ulimit -f) is found here, with a message that says which.
+std::string room_problem(const std::string& path, double bytes) {
+  std::ostringstream os;
+  os.precision(3);
+  rlimit lim{};
+  if (getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY && bytes > double(lim.rlim_cur)) {
+    os << "cannot write " << path << ": it needs about " << bytes / 1e6 << " MB, above the file size limit of "
+       << double(lim.rlim_cur) / 1e6 << " MB (ulimit -f)";
+    return os.str();
+  }
+  const std::string dir = path.find('/') == std::string::npos ? "." : path.substr(0, path.rfind('/') + 1);
+  struct statvfs fs{};
+  if (statvfs(dir.c_str(), &fs) == 0 && double(fs.f_bavail) * double(fs.f_frsize) < bytes) {
+    os << "cannot write " << path << ": it needs about " << bytes / 1e6 << " MB and the disk has "
+       << double(fs.f_bavail) * double(fs.f_frsize) / 1e6 << " MB free";
+    return os.str();
+  }
+  return "";
+}
+
+/// Failures are reported by the exceptions below, in one line, not by HDF5's error stack on stderr.
+void quiet_hdf5_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 void write_scalar_attribute(hid_t obj, const char* name, hid_t type, const void* value, const std::string& path) {
   hid_t space = H5Screate(H5S_SCALAR);
   hid_t attr = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
@@ -154,18 +208,35 @@ std::string read_hdf5_string_attribute(const std::string& path, const std::strin
   return v;
 }
 
+namespace {
+void write_serial(const std::string& path, const std::vector<Dataset>& sets, double time, long long step,
+                  const Attributes& attributes);
+}
+
 void write_hdf5(const std::string& path, const std::vector<Dataset>& sets, double time, long long step) {
-  hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file < 0) throw std::runtime_error("HDF5: cannot create " + path);
+  write_serial(path, sets, time, step, {});
+}
+
+namespace {
+void write_serial(const std::string& path, const std::vector<Dataset>& sets, double time, long long step,
+                  const Attributes& attributes) {
+  std::vector<size_t> values;
+  for (const auto& d : sets) values.push_back(d.rows * d.cols);
+  const std::string room = room_problem(path, file_bytes(values, attributes));
+  if (!room.empty()) throw std::runtime_error(room);
+  quiet_hdf5_errors();
+  Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (file < 0) throw std::runtime_error("HDF5: cannot create " + path + " (is the directory there and writable?)");
   write_scalar_attribute(file, "time", H5T_NATIVE_DOUBLE, &time, path);
   write_scalar_attribute(file, "step", H5T_NATIVE_LLONG, &step, path);
+  write_attributes(file, attributes, path);
   for (const auto& d : sets) {
     const int rank = d.cols == 1 ? 1 : 2;
     hsize_t dims[2] = {d.rows, d.cols};
-    hid_t space = H5Screate_simple(rank, dims, nullptr);
+    Handle space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
     const bool is_int = !d.ints.empty() || d.doubles.empty();
     hid_t type = is_int ? H5T_NATIVE_LLONG : H5T_NATIVE_DOUBLE;
-    hid_t set = H5Dcreate2(file, d.name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    Handle set(H5Dcreate2(file, d.name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
     if (set < 0) throw std::runtime_error("HDF5: cannot create dataset " + d.name + " in " + path);
     const size_t expected = d.rows * d.cols;
     if ((is_int ? d.ints.size() : d.doubles.size()) != expected)
@@ -174,11 +245,10 @@ void write_hdf5(const std::string& path, const std::vector<Dataset>& sets, doubl
       check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT,
                      is_int ? static_cast<const void*>(d.ints.data()) : static_cast<const void*>(d.doubles.data())),
             "write of " + d.name, path);
-    H5Dclose(set);
-    H5Sclose(space);
   }
-  check(H5Fclose(file), "close", path);
+  check(file.release(), "close", path);
 }
+}  // namespace
 
 void write_hdf5_collective(const std::string& path, MPI_Comm comm, const std::vector<Dataset>& local_sets,
                            double time, long long step, const Attributes& attributes) {
@@ -190,6 +260,12 @@ void write_hdf5_collective(const std::string& path, MPI_Comm comm, const std::ve
   (void)step;
   throw std::runtime_error("HDF5: " + path + ": this HDF5 has no MPI-IO (install libhdf5-openmpi-dev and rebuild)");
 #else
+  int nranks = 1;
+  MPI_Comm_size(comm, &nranks);
+  if (nranks == 1) {  // the same file through the POSIX driver: a failed write there closes cleanly
+    write_serial(path, local_sets, time, step, attributes);
+    return;
+  }
   // Sizes first (collective), so that every rank knows every dataset's shape and its own offset in it.
   const size_t ns = local_sets.size();
   std::vector<unsigned long long> local_rows(ns), total(ns), offset(ns, 0);
@@ -210,28 +286,37 @@ void write_hdf5_collective(const std::string& path, MPI_Comm comm, const std::ve
   for (size_t k = 0; k < ns; ++k) local_int[k] = !local_sets[k].ints.empty();
   MPI_Allreduce(local_int.data(), any_int.data(), int(ns), MPI_INT, MPI_MAX, comm);
 
+  {  // rank 0 judges the room for the whole file; every rank stops together when there is none
+    std::vector<size_t> values;
+    for (size_t k = 0; k < ns; ++k) values.push_back(size_t(total[k]) * local_sets[k].cols);
+    std::string room = me == 0 ? room_problem(path, file_bytes(values, attributes)) : std::string();
+    int bad = !room.empty();
+    MPI_Bcast(&bad, 1, MPI_INT, 0, comm);
+    if (bad) throw std::runtime_error(me == 0 ? room : "cannot write " + path + " (rank 0 found no room for it)");
+  }
   hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
   H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL);
-  hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  quiet_hdf5_errors();
+  Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
   H5Pclose(fapl);
-  if (file < 0) throw std::runtime_error("HDF5: cannot create " + path);
+  if (file < 0) throw std::runtime_error("HDF5: cannot create " + path + " (is the directory there and writable?)");
   write_scalar_attribute(file, "time", H5T_NATIVE_DOUBLE, &time, path);
   write_scalar_attribute(file, "step", H5T_NATIVE_LLONG, &step, path);
   write_attributes(file, attributes, path);
-  hid_t dxpl = H5Pcreate(H5P_DATASET_XFER);
+  Handle dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
   H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE);
   for (size_t k = 0; k < ns; ++k) {
     const Dataset& d = local_sets[k];
     const int rank = d.cols == 1 ? 1 : 2;
     hsize_t dims[2] = {total[k], d.cols};
-    hid_t fspace = H5Screate_simple(rank, dims, nullptr);
+    Handle fspace(H5Screate_simple(rank, dims, nullptr), H5Sclose);
     const bool is_int = any_int[k] != 0 || (d.doubles.empty() && total[k] == 0);
     hid_t type = is_int ? H5T_NATIVE_LLONG : H5T_NATIVE_DOUBLE;
-    hid_t set = H5Dcreate2(file, d.name.c_str(), type, fspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    Handle set(H5Dcreate2(file, d.name.c_str(), type, fspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
     if (set < 0) throw std::runtime_error("HDF5: cannot create dataset " + d.name + " in " + path);
     hsize_t start[2] = {offset[k], 0}, count[2] = {d.rows, d.cols};
     hsize_t mdims[2] = {d.rows > 0 ? d.rows : 1, d.cols};
-    hid_t mspace = H5Screate_simple(rank, mdims, nullptr);
+    Handle mspace(H5Screate_simple(rank, mdims, nullptr), H5Sclose);
     if (d.rows > 0) {
       H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr);
     } else {
@@ -242,12 +327,9 @@ void write_hdf5_collective(const std::string& path, MPI_Comm comm, const std::ve
                        : is_int    ? static_cast<const void*>(d.ints.data())
                                    : static_cast<const void*>(d.doubles.data());
     if (total[k] > 0) check(H5Dwrite(set, type, mspace, fspace, dxpl, data), "collective write of " + d.name, path);
-    H5Sclose(mspace);
-    H5Dclose(set);
-    H5Sclose(fspace);
   }
-  H5Pclose(dxpl);
-  check(H5Fclose(file), "close", path);
+  dxpl.release();
+  check(file.release(), "close", path);
 #endif
 }
 
@@ -318,8 +400,10 @@ void XdmfIndex::write() const {
       os << "   </Grid>\n";
     }
     os << "  </Grid>\n </Domain>\n</Xdmf>\n";
+    os.flush();
+    if (!os) throw std::runtime_error("cannot write " + tmp + " (disk full, file size limit, or the directory is gone?)");
   }
-  std::rename(tmp.c_str(), path_.c_str());
+  if (std::rename(tmp.c_str(), path_.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path_);
 }
 
 }  // namespace mpsflow::io

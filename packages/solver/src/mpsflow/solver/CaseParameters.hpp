@@ -34,8 +34,8 @@ std::string case_to_xml(const Teuchos::ParameterList& params);
 /// A case from XML text; throws naming `source` when it does not parse.
 Teuchos::RCP<Teuchos::ParameterList> case_from_xml(const std::string& xml, const std::string& source);
 
-/// The entries a restart may change: when the run ends, how it writes and how it is distributed, never what
-/// it simulates. Throws, naming `source`, every other entry whose value differs between the checkpoint's
+/// The entries a restart may change: when the run ends, how it writes, how it is distributed and how the PPE
+/// is solved (to its tolerance), never what it simulates. Throws, naming `source`, every other entry whose value differs between the checkpoint's
 /// validated list and the restart's.
 void check_restart_changes(const Teuchos::ParameterList& checkpoint, const Teuchos::ParameterList& restart,
                            const std::string& source);

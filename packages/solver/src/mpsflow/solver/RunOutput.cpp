@@ -1,7 +1,9 @@
 #include "mpsflow/solver/RunOutput.hpp"
 
 #include <Teuchos_XMLParameterListHelpers.hpp>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -59,6 +61,14 @@ FluidMotion fluid_motion(const ParticleSet<D>& ps, MPI_Comm mpi) {
 }
 
 namespace {
+/// A log stream that failed (a full disk, a file size limit, a vanished directory) ends the run, saying so.
+void check_written(const std::ofstream& os, const fs::path& file) {
+  if (os.good()) return;
+  const int err = errno;
+  throw std::runtime_error("cannot write " + file.string() + (err ? std::string(": ") + std::strerror(err) : "") +
+                           " (disk full, file size limit, or the directory is gone?)");
+}
+
 /// Keeps the header and the first `rows` complete lines of a CSV log (a killed run may have written more, or
 /// torn its last line); returns how many data rows it kept.
 long long truncate_log(const fs::path& file, long long rows) {
@@ -102,6 +112,7 @@ RunOutput<D>::RunOutput(fs::path dir, std::vector<ProbeDefinition> probes, MPI_C
   probe_csv_ << "time";
   for (const auto& p : probes_) probe_csv_ << "," << p.name;
   probe_csv_ << "\n";
+  flush();
 }
 
 template <int D>
@@ -135,6 +146,7 @@ void RunOutput<D>::resume_from(const RunState& state) {
   }
   step_log_.open(dir_ / "steps.csv", std::ios::app);
   probe_csv_.open(dir_ / "probes.csv", std::ios::app);
+  flush();
 }
 
 template <int D>
@@ -150,6 +162,8 @@ void RunOutput<D>::flush() {
   if (!root_) return;
   step_log_.flush();
   probe_csv_.flush();
+  check_written(step_log_, dir_ / "steps.csv");
+  check_written(probe_csv_, dir_ / "probes.csv");
 }
 
 template <int D>
@@ -201,6 +215,7 @@ void RunOutput<D>::sample_probes(const ParticleSet<D>& ps, double t) {
   for (size_t k = 0; k < probes_.size(); ++k) probe_csv_ << "," << std::setprecision(10) << probe_values_[k].back();
   probe_csv_ << "\n";
   probe_csv_.flush();
+  check_written(probe_csv_, dir_ / "probes.csv");
 }
 
 template <int D>
@@ -216,6 +231,7 @@ void RunOutput<D>::log_step(long long step, double t, double dt, const LinearSol
   for (int c = 0; c < Timers::N; ++c) step_log_ << "," << std::setprecision(4) << timers.step(Component(c));
   step_log_ << "," << wall << "," << m.count << "," << std::setprecision(6) << m.rms_speed << "," << m.max_speed << "\n";
   step_log_.flush();  // one whole row per write: a killed run leaves no torn row
+  check_written(step_log_, dir_ / "steps.csv");
 }
 
 template <int D>

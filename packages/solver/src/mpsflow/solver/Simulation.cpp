@@ -6,6 +6,7 @@
 #include <exception>
 #include <cmath>
 #include <cstdio>
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -41,7 +42,17 @@ struct CollectiveError : std::runtime_error {
 };
 
 volatile std::sig_atomic_t g_stop_signal = 0;
-extern "C" void request_stop(int sig) { g_stop_signal = sig; }
+/// The first SIGINT / SIGTERM asks the run to stop at the end of the step (everything written); a second one,
+/// e.g. during a long PPE solve, stops at once: the files are whole at any instant (rows are written whole, the
+/// XDMF index and checkpoints are renamed into place), so the newest checkpoint continues the run.
+extern "C" void request_stop(int sig) {
+  if (g_stop_signal) {
+    static const char msg[] = "\nmpsflow: second signal: stopping at once; the newest checkpoint continues the run\n";
+    (void)!::write(2, msg, sizeof(msg) - 1);
+    ::_exit(128 + sig);
+  }
+  g_stop_signal = sig;
+}
 
 std::string fmt(double v, int prec = 6) {
   std::ostringstream os;
@@ -524,9 +535,15 @@ RunSummary Simulation<D>::run() {
     const RunDescription run{s.case_name, s.scheme.name(), s.linear_solver->description(), s.nranks};
     // The final state, failed or not, is a checkpoint. Its history leaves out the end-of-run snapshot: a run
     // continued from it goes on as if it had not stopped (that snapshot's slot is rewritten).
-    const RunState final_state = s.state(s.summary.wall_seconds);
+    // The checkpoint first and apart from the rest: on a nearly full disk it is the file that matters.
+    std::exception_ptr failed;
+    try {
+      s.write_checkpoint_of(s.state(s.summary.wall_seconds));
+    } catch (...) {
+      failed = std::current_exception();
+    }
     s.output->finish(s.summary, run, s.escaped, s.domain->repartitions(), s.timers, s.ps, s.t, s.step);
-    s.write_checkpoint_of(final_state);
+    if (failed) std::rethrow_exception(failed);
   };
   // SIGINT / SIGTERM end the run at the end of the current step, with everything written.
   auto old_int = std::signal(SIGINT, request_stop);
@@ -572,8 +589,13 @@ RunSummary Simulation<D>::run() {
         s.timers.charge(Component::Output);
         last_checkpoint_wall = elapsed();
       }
-      // A signal on any rank stops every rank at the end of this step.
-      const int stop = s.nranks > 1 ? global_max(s.mpi, int(g_stop_signal)) : int(g_stop_signal);
+      // A signal on any rank stops every rank at the end of this step; so does an output directory that is
+      // gone (open logs would go on writing into deleted files, and nothing later could be written).
+      int stop = int(g_stop_signal) + (s.root && !fs::is_directory(s.out_dir) ? 1000 : 0);
+      if (s.nranks > 1) stop = global_max(s.mpi, stop);
+      if (stop >= 1000)
+        throw CollectiveError("the output directory " + s.out_dir.string() + " vanished at step " +
+                              std::to_string(s.step) + " (t = " + fmt(s.t) + " s); nothing more can be written");
       if (stop)
         throw CollectiveError("interrupted by signal " + std::to_string(stop) + " at step " + std::to_string(s.step) +
                               " (t = " + fmt(s.t) + " s)");
