@@ -82,7 +82,11 @@ int main(int argc, char** argv) {
                  "(only --set)\n";
     return 2;
   }
-  if (case_file.empty() && restart.empty()) { usage(std::cerr); return 2; }
+  if (case_file.empty() && restart.empty()) {
+    std::cerr << "mpsflow: no case file given (a case XML, e.g. input/hydrostatic/excited-tank-2d.xml, or --restart)\n";
+    usage(std::cerr);
+    return 2;
+  }
 
   Teuchos::RCP<Teuchos::ParameterList> params;
   std::string source = restart.empty() ? case_file : restart;

@@ -338,3 +338,15 @@ foreach(np 3 1)
   set_tests_properties(mpi_restart_2_to_${np} PROPERTIES LABELS "mpi;restart" ENVIRONMENT "${MPSFLOW_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE}"
                        TIMEOUT 600 PROCESSORS 2 PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
 endforeach()
+
+# Hostile input: 87 malformed cases and command lines (unknown and misspelt keys, wrong types, NaN / inf /
+# negative / zero values, inverted, empty and overlapping boxes, water and probes outside the tank, truncated,
+# empty, binary, non-ParameterList, recursive-entity and deeply nested files, missing overlays, --set mistakes,
+# unusable output directories): each a non-zero exit without a crash or hang, one line naming the file, the
+# entry and what is valid, and no output directory left behind (doc/reliability.md).
+add_test(NAME input_hostile_suite
+         COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/hostile_input.py $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/out/hostile_input
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(input_hostile_suite PROPERTIES LABELS unit TIMEOUT 900
+                     PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")

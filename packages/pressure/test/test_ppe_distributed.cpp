@@ -89,7 +89,7 @@ void run(LaplacianModel lap, bool closed) {
   s.tank_size = {L, D == 3 ? 0.4 : 0.5, D == 3 ? 0.4 : 0.0};
   s.open_top = !closed;
   const double top = closed ? (D == 3 ? 0.4 : 0.5) : (D == 3 ? 0.3 : 0.4);
-  s.water.push_back({{0, 0, 0}, {L, D == 3 ? 0.4 : top, D == 3 ? top : 0}});
+  s.water.push_back({{0, 0, 0}, {L, D == 3 ? 0.4 : top, D == 3 ? top : 0}, "Scene/Water"});
   Scheme sch;
   sch.laplacian = lap;
   sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;

@@ -88,7 +88,7 @@ void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
   s.tank_size = {L, D == 3 ? L : 0.5, D == 3 ? 0.5 : 0.0};
   s.open_top = !closed_and_full;
   const double top = closed_and_full ? (D == 3 ? 0.5 : 0.5) : (D == 3 ? 0.4 : 0.4);
-  s.water.push_back({{0, 0, 0}, {L, D == 3 ? L : top, D == 3 ? top : 0}});
+  s.water.push_back({{0, 0, 0}, {L, D == 3 ? L : top, D == 3 ? top : 0}, "Scene/Water"});
   Scheme sch;
   sch.laplacian = lap;
   sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;

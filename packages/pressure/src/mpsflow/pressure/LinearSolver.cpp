@@ -7,6 +7,7 @@
 #include <Ifpack2_Factory.hpp>
 #include <Kokkos_Timer.hpp>
 #include <Teuchos_StandardParameterEntryValidators.hpp>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -97,6 +98,78 @@ LinearSolver::LinearSolver(RCP<const Teuchos::Comm<int>> comm, ParameterList& li
                                   "\" is not an Ifpack2 preconditioner (try RELAXATION, CHEBYSHEV, RILUK, ILUT "
                                   "or none)");
   }
+  check_settings();
+}
+
+namespace {
+/// A Belos or Ifpack2 message in one line: without the throw location, "Throw number" and "Throw test".
+std::string first_lines(const std::string& raw) {
+  std::istringstream in(raw);
+  std::string line, flat;
+  while (std::getline(in, line)) {
+    const size_t a = line.find_first_not_of(" \t"), b = line.find_last_not_of(" \t\r");
+    if (a == std::string::npos) continue;
+    line = line.substr(a, b - a + 1);
+    const bool location = line.find(".hpp:") != std::string::npos || line.find(".cpp:") != std::string::npos;
+    if (location || line.rfind("Throw number", 0) == 0 || line.rfind("Throw test", 0) == 0) continue;
+    flat += (flat.empty() ? "" : " ") + line;
+  }
+  for (const char* from : {"ANONYMOUS->", "->"})
+    for (size_t at = flat.find(from); at != std::string::npos; at = flat.find(from))
+      flat.replace(at, std::strlen(from), std::string(from) == "->" ? "/" : "");
+  return flat.size() > 400 ? flat.substr(0, 400) + " ..." : flat;
+}
+}  // namespace
+
+void LinearSolver::check_settings() {
+  const double tol = impl_->solver_params->get<double>("Convergence Tolerance");
+  if (!(tol > 0.0 && tol < 1.0)) {
+    std::ostringstream os;
+    os << "Linear Solver: \"Solver Parameters/Convergence Tolerance\" = " << tol
+       << " is out of range; valid: a relative residual above 0 and below 1 (e.g. 1e-8)";
+    throw std::invalid_argument(os.str());
+  }
+  const int iters = impl_->solver_params->get<int>("Maximum Iterations");
+  if (iters < 1)
+    throw std::invalid_argument("Linear Solver: \"Solver Parameters/Maximum Iterations\" = " + std::to_string(iters) +
+                                " is out of range; valid: 1 or more");
+  // Belos and Ifpack2 check the rest of their sublists only when they build and apply: solve a small system
+  // now (each rank 4 rows of a tridiagonal block), so that a wrong entry stops the run before it starts.
+  const int n = 4, rank = impl_->comm->getRank();
+  DeviceCsr A;
+  A.row_ptr = View<size_t*>("mpsflow::LinearSolver::check_row_ptr", n + 1);
+  A.col_ind = View<LocalOrdinal*>("mpsflow::LinearSolver::check_col", 3 * n - 2);
+  A.values = View<Scalar*>("mpsflow::LinearSolver::check_values", 3 * n - 2);
+  auto rp = Kokkos::create_mirror_view(A.row_ptr);
+  auto ci = Kokkos::create_mirror_view(A.col_ind);
+  auto va = Kokkos::create_mirror_view(A.values);
+  size_t k = 0;
+  for (int i = 0; i < n; ++i) {
+    rp(i) = k;
+    for (int j = i - 1; j <= i + 1; ++j) {
+      if (j < 0 || j >= n) continue;
+      ci(k) = j;
+      va(k++) = i == j ? 2.0 : -1.0;
+    }
+  }
+  rp(n) = k;
+  Kokkos::deep_copy(A.row_ptr, rp);
+  Kokkos::deep_copy(A.col_ind, ci);
+  Kokkos::deep_copy(A.values, va);
+  if (impl_->comm->getSize() > 1)
+    for (int i = 0; i < n; ++i) A.column_gids.push_back(GlobalOrdinal(n) * rank + i);
+  View<double*> b("mpsflow::LinearSolver::check_b", n), x("mpsflow::LinearSolver::check_x", n);
+  Kokkos::deep_copy(b, 1.0);
+  std::string problem;
+  try {
+    const Result r = solve(A, b, x);
+    if (!r.message.empty()) problem = r.message;
+  } catch (const std::exception& e) {
+    problem = e.what();
+  }
+  if (!problem.empty())
+    throw std::invalid_argument("Linear Solver: Belos or Ifpack2 refuse these settings (\"" + impl_->solver_name +
+                                "\" + \"" + impl_->preconditioner_name + "\"): " + first_lines(problem));
 }
 
 std::string LinearSolver::description() const {

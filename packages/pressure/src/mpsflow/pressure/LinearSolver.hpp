@@ -28,7 +28,9 @@ class LinearSolver {
     std::string message;  ///< why the solve failed, when Belos said more than "not converged"
   };
 
-  /// list is validated here (defaults set in place). Belos and Ifpack2 validate their own sublists.
+  /// list is validated here (defaults set in place); the tolerance and iteration limit are checked, and a
+  /// small system is solved so that Belos and Ifpack2 refuse a wrong entry of their sublists now, in one line
+  /// (std::invalid_argument), rather than at the run's first step.
   LinearSolver(Teuchos::RCP<const Teuchos::Comm<int>> comm, Teuchos::ParameterList& list);
   ~LinearSolver();
 
@@ -41,6 +43,7 @@ class LinearSolver {
   std::string description() const;  ///< e.g. "CG + RELAXATION(Jacobi), tol 1e-08"
 
  private:
+  void check_settings();
   struct Impl;
   Teuchos::RCP<Impl> impl_;
   bool stop_on_failure_ = true;

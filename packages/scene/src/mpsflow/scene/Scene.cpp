@@ -122,11 +122,12 @@ SceneDescription SceneDescription::from_parameters(ParameterList& list, int dim)
   s.wall_layers = tank.get<int>("Wall Layers");
   s.dummy_layers = tank.get<int>("Dummy Layers");
   ParameterList& water = list.sublist("Water");
-  s.water.push_back({vec3(water, "Lower Corner", dim), vec3(water, "Upper Corner", dim)});
+  s.water.push_back({vec3(water, "Lower Corner", dim), vec3(water, "Upper Corner", dim), "Scene/Water"});
   ParameterList& obstacles = list.sublist("Obstacles");
   for (auto it = obstacles.begin(); it != obstacles.end(); ++it) {
     ParameterList& box = obstacles.sublist(obstacles.name(it));
-    s.boxes.push_back({vec3(box, "Lower Corner", dim), vec3(box, "Upper Corner", dim)});
+    s.boxes.push_back({vec3(box, "Lower Corner", dim), vec3(box, "Upper Corner", dim),
+                       "Scene/Obstacles/" + obstacles.name(it)});
   }
   ParameterList& pert = list.sublist("Perturbation");
   s.perturb = pert.get<bool>("Enabled");
@@ -162,8 +163,31 @@ void SceneDescription::check_geometry(int dim) const {
                                     "\" (" + fmt(hi - lo) + " m in " + axis[k] + "): no fluid particle would be made");
     }
   };
-  for (const Block& w : water) check_box(w, "Scene/Water", true);
-  for (const Block& b : boxes) check_box(b, "Scene/Obstacles", false);
+  for (const Block& w : water) check_box(w, w.name, true);
+  for (const Block& b : boxes) check_box(b, b.name, false);
+  // Solids may touch but not overlap each other or the water (fluid would be made inside a solid).
+  auto overlap = [&](const Block& a, const Block& b) {
+    for (int k = 0; k < dim; ++k) {
+      const double eps = 1e-9 * std::max(1.0, std::abs(a.hi[k]));
+      if (std::min(a.hi[k], b.hi[k]) - std::max(a.lo[k], b.lo[k]) <= eps) return false;
+    }
+    return true;
+  };
+  auto where = [&](const Block& b) {
+    std::string out;
+    for (int k = 0; k < dim; ++k) out += std::string(k ? ", " : "") + axis[k] + " " + fmt(b.lo[k]) + " to " + fmt(b.hi[k]);
+    return out;
+  };
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    for (const Block& w : water)
+      if (overlap(boxes[i], w))
+        throw std::invalid_argument("\"" + boxes[i].name + "\" (" + where(boxes[i]) + " m) overlaps \"" + w.name +
+                                    "\" (" + where(w) + " m): water would be made inside a solid; valid: boxes apart");
+    for (size_t j = i + 1; j < boxes.size(); ++j)
+      if (overlap(boxes[i], boxes[j]))
+        throw std::invalid_argument("\"" + boxes[i].name + "\" (" + where(boxes[i]) + " m) overlaps \"" +
+                                    boxes[j].name + "\" (" + where(boxes[j]) + " m); valid: obstacles that do not overlap");
+  }
 }
 
 double SceneDescription::estimate_particles(int dim, double max_radius) const {

@@ -31,7 +31,10 @@ struct SceneDescription {
   bool open_top = true;
   int wall_layers = 1;
   int dummy_layers = -1;  ///< -1: enough to cover the largest kernel radius
-  struct Block { std::array<double, 3> lo, hi; };
+  struct Block {
+    std::array<double, 3> lo, hi;
+    std::string name;  ///< the entry that made it, for messages ("Scene/Water", "Scene/Obstacles/Box")
+  };
   std::vector<Block> water;
   std::vector<Block> boxes;  ///< solid obstacles: a wall layer and dummy layers inside each face, hollow beyond
   bool perturb = false;

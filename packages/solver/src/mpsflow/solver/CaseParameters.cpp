@@ -8,7 +8,12 @@
 #include <Teuchos_StandardParameterEntryValidators.hpp>
 #include <Teuchos_XMLParameterListHelpers.hpp>
 #include <Teuchos_StrUtils.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -169,8 +174,21 @@ std::string one_line(const std::string& raw) {
   std::smatch m;
   // A number out of its validator's range.
   if (std::regex_search(flat, m, std::regex(R"re(The "([^"]+)" parameter in the "([^"]+)" sublist .*Min: (\S+) Max: (\S+) Value entered: (\S+))re")))
-    return "\"" + m[2].str() + "/" + m[1].str() + "\" = " + m[5].str() + " is out of range; valid: " + m[3].str() +
-           " to " + m[4].str();
+    return "\"" + (m[2].str() == "ANONYMOUS" ? "" : m[2].str() + "/") + m[1].str() + "\" = " + m[5].str() +
+           " is out of range; valid: " + m[3].str() + " to " + m[4].str();
+  // An entry the valid list does not have (misspelt): its name, where, and the names that are valid there.
+  if (std::regex_search(flat, m, std::regex(R"re(the parameter \{name="([^"]+)",type="([^"]+)",value="[^"]*"\} in the parameter \(sub\)list "([^"]+)" was not found in the list of valid parameters! The valid parameters and types are: \{(.*)\})re"))) {
+    std::string names;
+    const std::string listed = m[4].str();
+    const std::regex name_re(R"re("([^"]+)" :)re");
+    for (auto it = std::sregex_iterator(listed.begin(), listed.end(), name_re); it != std::sregex_iterator(); ++it)
+      names += (names.empty() ? "\"" : ", \"") + (*it)[1].str() + "\"";
+    const std::string where = m[3].str() == "ANONYMOUS" ? "" : m[3].str() + "/";
+    return "\"" + where + m[1].str() + "\" is not a valid entry (" + m[2].str() + "); valid here: " + names;
+  }
+  // A string outside a StringValidator's list.
+  if (std::regex_search(flat, m, std::regex(R"re(The "([^"]+)" parameter in the "([^"]+)" sublist .*Acceptable Values: \{([^}]*)\} Value entered: (.*)$)re")))
+    return "\"" + m[2].str() + "/" + m[1].str() + "\" = \"" + m[4].str() + "\" is not a valid choice; valid: " + m[3].str();
   // A string that is none of its validator's choices.
   if (std::regex_search(flat, m, std::regex(R"re(the value "([^"]*)" is not recognized for the parameter "([^"]+)" in the sublist "([^"]+)"\. Valid values include: \{ (.*) \})re"))) {
     const std::string choices = std::regex_replace(m[4].str(), std::regex(R"(" ")"), "\", \"");
@@ -180,14 +198,69 @@ std::string one_line(const std::string& raw) {
 }
 }  // namespace
 
+namespace {
+/// Output/Directory must be a path the run can create and write: not empty, no existing part of it a file,
+/// its nearest existing ancestor a writable directory. Checked before anything is created.
+void check_output_directory(const ParameterList& params) {
+  if (!params.isSublist("Output") || !params.sublist("Output").isParameter("Directory")) return;
+  const auto& entry = params.sublist("Output").getEntry("Directory");
+  if (!entry.isType<std::string>()) return;  // the validator names a wrong type
+  const std::string dir = Teuchos::getValue<std::string>(entry);
+  if (dir.find_first_not_of(" ") == std::string::npos)
+    throw std::invalid_argument("\"Output/Directory\" is empty; valid: a directory to write the run into");
+  std::error_code ec;
+  std::filesystem::path p = std::filesystem::absolute(dir, ec).lexically_normal();
+  while (!p.empty() && !std::filesystem::exists(p, ec)) {
+    if (p == p.parent_path()) break;
+    p = p.parent_path();
+  }
+  if (!std::filesystem::is_directory(p, ec))
+    throw std::invalid_argument("\"Output/Directory\" = \"" + dir + "\" cannot be made: " + p.string() +
+                                " is a file, not a directory");
+  if (::access(p.c_str(), W_OK | X_OK) != 0)
+    throw std::invalid_argument("\"Output/Directory\" = \"" + dir + "\" cannot be made: " + p.string() +
+                                " is not writable");
+}
+}  // namespace
+
+namespace {
+/// A number given as a string (type="string" in the XML) is taken when it reads as one, as Teuchos does; one
+/// that does not is named here with its entry (Teuchos says only "stod").
+void check_string_numbers(const ParameterList& given, const ParameterList& valid, const std::string& path) {
+  for (auto it = given.begin(); it != given.end(); ++it) {
+    const std::string& name = given.name(it);
+    const Teuchos::ParameterEntry& e = given.entry(it);
+    const Teuchos::ParameterEntry* v = valid.getEntryPtr(name);
+    if (!v) continue;  // unknown entries are Teuchos' to name
+    if (e.isList() && v->isList()) {
+      check_string_numbers(Teuchos::getValue<ParameterList>(e), Teuchos::getValue<ParameterList>(*v), path + name + "/");
+      continue;
+    }
+    if (!e.isType<std::string>() || v->isType<std::string>()) continue;
+    const std::string text = Teuchos::getValue<std::string>(e);
+    char* end = nullptr;
+    const bool real = v->isType<double>(), integer = v->isType<int>();
+    if (real) std::strtod(text.c_str(), &end);
+    else if (integer) std::strtol(text.c_str(), &end, 10);
+    else continue;
+    if (text.empty() || end == text.c_str() || *end != '\0')
+      throw std::invalid_argument("\"" + path + name + "\" = \"" + text + "\" (type=\"string\") is not " +
+                                  (real ? "a real number" : "an integer") + "; valid: type=\"" +
+                                  (real ? "double" : "int") + "\" with a number");
+  }
+}
+}  // namespace
+
 void validate_case(ParameterList& params, const std::string& source) {
   try {
     // Without a Scene the defaults would make one silently: a case must say what it simulates.
+    const auto valid = case_valid_parameters();
+    params.validateParameters(*valid, 0);  // first: a misspelt "Scene" is named as what it is
     if (!params.isSublist("Scene"))
       throw std::invalid_argument("no \"Scene\" sublist: a case gives its Particle Spacing, Tank and Water "
                                   "(see input/hydrostatic/excited-tank-3d.xml)");
-    const auto valid = case_valid_parameters();
-    params.validateParameters(*valid, 0);
+    check_output_directory(params);
+    check_string_numbers(params, *valid, "");
     params.validateParametersAndSetDefaults(*valid, 0);
     validate_sublist(params, "Fluid", valid->sublist("Fluid"), 1000);
     SceneDescription::validate(params.sublist("Scene"));
@@ -270,8 +343,13 @@ const Teuchos::ParameterEntry* valid_entry(const std::vector<std::string>& parts
       valid = probe_valid_parameters().get();
       continue;
     }
-    if (!valid->isSublist(parts[k]))
-      throw std::invalid_argument("--set: \"" + parts[k] + "\" is not a sublist of " + valid->name());
+    if (!valid->isSublist(parts[k])) {
+      std::ostringstream os;
+      os << "--set: \"" << parts[k] << "\" is not a sublist of " << valid->name() << "; valid sublists:";
+      for (auto it = valid->begin(); it != valid->end(); ++it)
+        if (valid->isSublist(valid->name(it))) os << " \"" << valid->name(it) << "\"";
+      throw std::invalid_argument(os.str());
+    }
     valid = &valid->sublist(parts[k]);
     if (parts[k] == "Solver Parameters" || parts[k] == "Preconditioner Parameters") {
       pass_through = true;
@@ -309,11 +387,20 @@ void set_typed(ParameterList& list, const std::string& key, const std::string& v
     else if (value == "false" || value == "0") list.set(key, false);
     else fail("true or false");
   } else if (like.type() == typeid(Teuchos::Array<double>)) {
-    try {
-      list.set(key, Teuchos::fromStringToArray<double>(value));
-    } catch (const std::exception&) {
-      fail("an array of reals written {a, b, c}");
+    // Each component must read as a real: Teuchos' own reader takes "{a, b}" as {0, 0}.
+    const size_t open = value.find_first_not_of(" "), close = value.find_last_not_of(" ");
+    if (open == std::string::npos || value[open] != '{' || value[close] != '}') fail("an array of reals written {a, b, c}");
+    Teuchos::Array<double> arr;
+    std::string item;
+    std::istringstream in(value.substr(open + 1, close - open - 1));
+    while (std::getline(in, item, ',')) {
+      char* end = nullptr;
+      const double d = std::strtod(item.c_str(), &end);
+      while (end && *end == ' ') ++end;
+      if (end == item.c_str() || *end != '\0') fail("an array of reals written {a, b, c}");
+      arr.push_back(d);
     }
+    list.set(key, arr);
   } else {
     list.set(key, value);
   }
@@ -391,13 +478,6 @@ std::string case_to_xml(const ParameterList& params) {
   return os.str();
 }
 
-RCP<ParameterList> case_from_xml(const std::string& xml, const std::string& source) {
-  try {
-    return Teuchos::getParametersFromXmlString(xml);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(source + ": its parameter list does not parse: " + one_line(e.what()));
-  }
-}
 
 void check_restart_changes(const ParameterList& checkpoint, const ParameterList& restart, const std::string& source) {
   std::map<std::string, std::string> before, after;
@@ -422,15 +502,86 @@ void check_restart_changes(const ParameterList& checkpoint, const ParameterList&
                                 "; valid changes: Time/End Time, Time/Maximum Steps, Output/..., Parallel/..., Linear Solver/...");
 }
 
-RCP<ParameterList> read_case(const std::string& file) {
-  std::ifstream probe(file);
-  if (!probe) throw std::invalid_argument(file + ": cannot open the case file");
-  try {
-    return Teuchos::getParametersFromXmlFile(file);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(file + ": not a Teuchos ParameterList XML: " + e.what());
+namespace {
+/// The deepest element nesting of an XML text (a cheap scan of its tags): Teuchos' reader recurses once per
+/// level and overflows the stack on a file nested tens of thousands deep.
+int xml_depth(const std::string& text) {
+  int depth = 0, deepest = 0;
+  for (size_t i = text.find('<'); i != std::string::npos; i = text.find('<', i + 1)) {
+    const char next = i + 1 < text.size() ? text[i + 1] : '\0';
+    if (next == '?' || next == '!') continue;
+    const size_t end = text.find('>', i);
+    if (end == std::string::npos) break;
+    if (next == '/') --depth;
+    else if (text[end - 1] != '/') deepest = std::max(deepest, ++depth);
+  }
+  return deepest;
+}
+
+/// Teuchos reads a type="double" value="fast" as 0 and an Array(double) "{a, b}" as {0, 0}: every typed
+/// number of the file must read as one, or the file is refused naming the entry.
+void check_typed_values(const std::string& text, const std::string& source) {
+  const std::regex tag(R"re(<Parameter\b([^>]*)>)re"), attr(R"re((\w+)\s*=\s*"([^"]*)")re");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), tag); it != std::sregex_iterator(); ++it) {
+    std::map<std::string, std::string> a;
+    const std::string body = (*it)[1].str();
+    for (auto at = std::sregex_iterator(body.begin(), body.end(), attr); at != std::sregex_iterator(); ++at)
+      a[(*at)[1].str()] = (*at)[2].str();
+    const std::string type = a["type"], value = a["value"];
+    auto reads = [](const std::string& v, bool integer) {
+      char* end = nullptr;
+      if (integer) std::strtol(v.c_str(), &end, 10);
+      else std::strtod(v.c_str(), &end);
+      while (end && *end == ' ') ++end;
+      return !v.empty() && end != v.c_str() && *end == '\0';
+    };
+    bool ok = true;
+    if (type == "double" || type == "int") {
+      ok = reads(value, type == "int");
+    } else if (type == "Array(double)" || type == "Array(int)") {
+      const size_t open = value.find('{'), close = value.rfind('}');
+      ok = open != std::string::npos && close != std::string::npos && close > open;
+      std::istringstream in(ok ? value.substr(open + 1, close - open - 1) : "");
+      std::string item;
+      while (ok && std::getline(in, item, ','))
+        ok = reads(item.substr(std::min(item.find_first_not_of(' '), item.size())), type == "Array(int)");
+    }
+    if (!ok)
+      throw std::invalid_argument(source + ": \"" + a["name"] + "\" has type=\"" + type + "\" but value=\"" + value +
+                                  "\", which does not read as " +
+                                  (type.rfind("Array", 0) == 0 ? "an array {a, b, c} of numbers" : "a number"));
   }
 }
+
+RCP<ParameterList> parse_xml(const std::string& text, const std::string& source) {
+  check_typed_values(text, source);
+  const int depth = xml_depth(text);
+  if (depth > 64)
+    throw std::invalid_argument(source + ": not a case: its elements nest " + std::to_string(depth) +
+                                " levels deep (a case needs a few; more than 64 are refused)");
+  try {
+    return Teuchos::getParametersFromXmlString(text);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(source + ": not a Teuchos ParameterList XML: " + one_line(e.what()));
+  }
+}
+}  // namespace
+
+RCP<ParameterList> read_case(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw std::invalid_argument(file + ": is a directory, not a case file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::invalid_argument(file + ": cannot open the case file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw std::invalid_argument(file + ": the case file is empty");
+  if (text.find('\0') != std::string::npos)
+    throw std::invalid_argument(file + ": not a case: a binary file, not a ParameterList XML");
+  return parse_xml(text, file);
+}
+
+RCP<ParameterList> case_from_xml(const std::string& xml, const std::string& source) { return parse_xml(xml, source); }
+
 
 
 namespace {

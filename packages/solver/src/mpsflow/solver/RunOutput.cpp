@@ -96,7 +96,13 @@ template <int D>
 RunOutput<D>::RunOutput(fs::path dir, std::vector<ProbeDefinition> probes, MPI_Comm mpi, bool root,
                         const RunState* resume)
     : dir_(std::move(dir)), probes_(std::move(probes)), mpi_(mpi), root_(root) {
-  if (root_) fs::create_directories(dir_ / "snapshots");
+  if (root_) {
+    std::error_code ec;
+    fs::create_directories(dir_ / "snapshots", ec);
+    if (ec)
+      throw std::runtime_error("cannot create the output directory " + dir_.string() + " (Output/Directory): " +
+                               ec.message());
+  }
   MPI_Barrier(mpi_);  // every rank writes snapshots into it
   probe_values_.resize(probes_.size());  // every rank samples (collectively); rank 0 writes
   if (resume) {
