@@ -7,6 +7,7 @@
 #include <Ifpack2_Factory.hpp>
 #include <Kokkos_Timer.hpp>
 #include <Teuchos_StandardParameterEntryValidators.hpp>
+#include <algorithm>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
@@ -160,13 +161,19 @@ void LinearSolver::check_settings() {
     for (int i = 0; i < n; ++i) A.column_gids.push_back(GlobalOrdinal(n) * rank + i);
   View<double*> b("mpsflow::LinearSolver::check_b", n), x("mpsflow::LinearSolver::check_x", n);
   Kokkos::deep_copy(b, 1.0);
+  // The check is about the settings, not convergence: at most 50 iterations (a case may ask for 10^7).
+  const RCP<Belos::SolverManager<Scalar, MultiVector, Operator>> run_solver = impl_->solver;
+  auto capped = rcp(new ParameterList(*impl_->solver_params));
+  capped->set("Maximum Iterations", std::min(iters, 50));
   std::string problem;
   try {
+    impl_->solver = Belos::SolverFactory<Scalar, MultiVector, Operator>().create(impl_->solver_name, capped);
     const Result r = solve(A, b, x);
     if (!r.message.empty()) problem = r.message;
   } catch (const std::exception& e) {
     problem = e.what();
   }
+  impl_->solver = run_solver;
   if (!problem.empty())
     throw std::invalid_argument("Linear Solver: Belos or Ifpack2 refuse these settings (\"" + impl_->solver_name +
                                 "\" + \"" + impl_->preconditioner_name + "\"): " + first_lines(problem));

@@ -92,6 +92,8 @@ struct Simulation<D>::Impl {
   int checkpoints_kept = 3;
   double next_snapshot = -1.0, next_checkpoint = -1.0;
   double wall_before = 0.0;  ///< wall seconds of the run's earlier pieces (before the restart)
+  void (*old_int)(int) = SIG_DFL;
+  void (*old_term)(int) = SIG_DFL;  ///< the handlers before this run's, restored at its end
 
   // MPI: one rank, or a domain decomposition with ghosts (ParallelDomain)
   std::unique_ptr<ParallelDomain<D>> domain;
@@ -510,13 +512,21 @@ void Simulation<D>::Impl::write_checkpoint_of(const RunState& st) {
 template <int D>
 Simulation<D>::Simulation(RCP<ParameterList> params, RCP<const Teuchos::Comm<int>> comm, const std::string& restart_from)
     : impl_(std::make_unique<Impl>()) {
+  // SIGINT / SIGTERM from here on (set-up included, and also where the shell started the run with them
+  // ignored) end the run at the end of the current step with everything written; a second one at once.
+  g_stop_signal = 0;
+  impl_->old_int = std::signal(SIGINT, request_stop);
+  impl_->old_term = std::signal(SIGTERM, request_stop);
   impl_->params = params;
   impl_->restart_from = restart_from;
   impl_->setup(comm);
 }
 
 template <int D>
-Simulation<D>::~Simulation() = default;
+Simulation<D>::~Simulation() {
+  std::signal(SIGINT, impl_->old_int);
+  std::signal(SIGTERM, impl_->old_term);
+}
 
 template <int D>
 RunSummary Simulation<D>::run() {
@@ -545,13 +555,6 @@ RunSummary Simulation<D>::run() {
     s.output->finish(s.summary, run, s.escaped, s.domain->repartitions(), s.timers, s.ps, s.t, s.step);
     if (failed) std::rethrow_exception(failed);
   };
-  // SIGINT / SIGTERM end the run at the end of the current step, with everything written.
-  auto old_int = std::signal(SIGINT, request_stop);
-  auto old_term = std::signal(SIGTERM, request_stop);
-  struct RestoreSignals {
-    decltype(old_int) a, b;
-    ~RestoreSignals() { std::signal(SIGINT, a); std::signal(SIGTERM, b); }
-  } restore{old_int, old_term};
   try {
     if (s.restart_from.empty()) {
       s.output->write_snapshot(s.ps, s.t, s.step);
