@@ -293,8 +293,8 @@ set_tests_properties(input_set_wrong_type PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "\"End Time\" takes a real number[^\n]*not \"abc\"")
 
 # ---------------------------------------------------------------- checkpoints and restart (doc/reliability.md)
-# 50 + restart + 50 steps of the excited tank and 100 + 100 of the coarse dam break (Courant dt, collisions,
-# to t = 0.4 s) against the same runs made straight: the same particles, probes and logs, bitwise (the step is
+# 50 + restart + 50 steps of the excited tank and 150 + 150 of the coarse dam break (Courant dt, collisions,
+# to t = 0.6 s, past the box impact) against the same runs made straight: the same particles, probes and logs, bitwise (the step is
 # deterministic for a given thread count: the cell sort keeps index order, reductions are static).
 set(restart_eq ${CMAKE_SOURCE_DIR}/test/scripts/restart_equivalence.sh)
 add_test(NAME restart_equivalence_tank
@@ -302,7 +302,7 @@ add_test(NAME restart_equivalence_tank
                  ${tank3} --set "Time/End Time=0.245" --set "Output/Snapshot Interval=0.02"
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 add_test(NAME restart_equivalence_dam_break
-         COMMAND bash ${restart_eq} $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/out/restart_dam_break 200 100 0 1 1
+         COMMAND bash ${restart_eq} $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/out/restart_dam_break 300 150 0 1 1
                  ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
                  --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
