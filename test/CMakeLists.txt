@@ -196,13 +196,21 @@ mpsflow_case_test(NAME spheric_test2_coarse_cmps_hs_hl LABELS verification
 
 # The benchmark harness, on a matrix small enough for ctest: it must score the runs against the finest one (the
 # reference against itself: 0) and produce its CSV (no wall time asserted).
+# The harness on two tolerances of one run; then its figures recomputed from the runs' own files
+# (test/scripts/check_benchmark.py): the error against the analytical pressure and against the finest run to
+# 1e-9, and the looser run differing from the finest, so that comparing the wrong pair fails.
 add_test(NAME benchmark_harness_smoke
   COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/benchmark.py out/benchmark_smoke --cases hydrostatic
-          --schemes mps-hs-hl --d0 0.02 --presets cg-jacobi,cg-chebyshev --tolerances 1e-6
+          --schemes mps-hs-hl --d0 0.02 --presets cg-jacobi --tolerances 1e-8,1e-3
           --mpsflow $<TARGET_FILE:mpsflow>
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(benchmark_harness_smoke PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
-  PASS_REGULAR_EXPRESSION "error against hydrostatic-mps-hs-hl-0.02-cg-jacobi-1e-06: 0.0000.*wrote .*benchmark.csv")
+  FIXTURES_SETUP benchmark_smoke PASS_REGULAR_EXPRESSION "wrote .*benchmark.csv")
+add_test(NAME benchmark_harness_check
+  COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_benchmark.py out/benchmark_smoke
+  WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(benchmark_harness_check PROPERTIES LABELS unit FIXTURES_REQUIRED benchmark_smoke
+  PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
 
 # ---------------------------------------------------------------- MPI: the same simulation on 1, 2 and 3 ranks
 # mpsflow_mpi_case_test(NAME name RANKS 1 2 3 ARGS mpsflow-args... CHECK "script args with @RUN@"): for each rank
@@ -349,4 +357,15 @@ add_test(NAME input_hostile_suite
                  ${CMAKE_BINARY_DIR}/out/hostile_input
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_hostile_suite PROPERTIES LABELS unit TIMEOUT 900
+                     PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
+
+# Kokkos profiling regions around every phase of the step (issue 13): a minimal Kokkos Tools library
+# (test/support/kokkos_region_counter.cpp) loaded with KOKKOS_PROFILE_LIBRARY records each region's calls;
+# test/scripts/check_regions.py requires every phase once per step and balanced pushes and pops.
+add_library(kokkos_region_counter SHARED support/kokkos_region_counter.cpp)
+add_test(NAME kokkos_profiling_regions
+         COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_regions.py $<TARGET_FILE:mpsflow>
+                 $<TARGET_FILE:kokkos_region_counter> ${tank2} ${CMAKE_BINARY_DIR}/out/kokkos_regions
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(kokkos_profiling_regions PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
                      PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")

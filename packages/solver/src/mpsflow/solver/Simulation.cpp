@@ -275,15 +275,18 @@ void Simulation<D>::Impl::advance(double dt) {
 
   // 1. explicit part, fluid only: u* = u + dt (g + nu lap u), r* = r + dt u*
   timers.mark();
+  PhaseRegions phase;
   View<double* [D]> acc;  // viscous acceleration: only allocated and computed when the case enables it
   const bool viscous = scheme.viscosity;
   if (viscous) {
+    phase.enter("mpsflow::step::viscosity");
     distribute(true);  // the lists below are built at r^n: reorder for them whatever the interval
     acc = View<double* [D]>("mpsflow::Simulation::acc", ps.size());  // sorted order
     const NeighborList nl = search.build(ps, scheme.max_radius(), skip_idle_solids);
     timers.charge(Component::Neighbor);
     ops->add_viscous_acceleration(ps, nl, acc);
   }
+  phase.enter("mpsflow::step::explicit");
   {
     auto x = ps.x;
     auto u = ps.u;
@@ -299,10 +302,13 @@ void Simulation<D>::Impl::advance(double dt) {
   timers.charge(Component::Operators);
 
   // 2. particles to their ranks and ghosts at r*; neighbours, n*, free surface
+  phase.enter("mpsflow::step::distribute");
   distribute(step % reorder_interval == 0);
   const Index n = ps.size();
+  phase.enter("mpsflow::step::neighbor_search");
   const NeighborList nl = search.build(ps, scheme.max_radius(), skip_idle_solids);
   timers.charge(Component::Neighbor);
+  phase.enter("mpsflow::step::number_density");
   ops->number_density(ps, nl, ps.n);
   refresh(ps.n);  // a ghost's own neighbours reach beyond the halo: its owner's value
   const auto& c = ops->constants();
@@ -310,6 +316,7 @@ void Simulation<D>::Impl::advance(double dt) {
       PressurePoisson<D>::classify(ps, ps.n, scheme.beta * c.n0_number_density, scheme.walls_in_ppe);
 
   // 3. source: b = -s with A = -L
+  phase.enter("mpsflow::step::source");
   {
     const auto nd = ps.n;
     if (scheme.source == SourceModel::HS) {
@@ -333,6 +340,7 @@ void Simulation<D>::Impl::advance(double dt) {
   timers.charge(Component::Operators);
 
   // 4. PPE
+  phase.enter("mpsflow::step::ppe_pinning");
   const LaplacianCoefficient a_of = ops->laplacian_coefficient();
   int rounds = 0;
   View<double*> row_gid;
@@ -345,11 +353,14 @@ void Simulation<D>::Impl::advance(double dt) {
     row_offset = PressurePoisson<D>::number_rows_across_ranks(
         ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, row_gid);
   }
+  phase.enter("mpsflow::step::ppe_assembly");
   PressureSystem sys = PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset);
   sys.pinned_clusters = pinned;
   sys.cluster_rounds = rounds;
   timers.charge(Component::Assembly);
+  phase.enter("mpsflow::step::ppe_solve");  // Tpetra matrix, Ifpack2 set-up, Belos iterations
   last_solve = linear_solver->solve(sys.A, sys.b, sys.x);
+  phase.enter("mpsflow::step::ppe_scatter");
   timers.add(Component::Assembly, last_solve.matrix_seconds);
   timers.add(Component::Preconditioner, last_solve.preconditioner_seconds);
   timers.add(Component::Solve, last_solve.solve_seconds);
@@ -369,6 +380,7 @@ void Simulation<D>::Impl::advance(double dt) {
   }
 
   // 5. correction, fluid only: u = u* - dt/rho grad p, r = r* + dt (u - u*)
+  phase.enter("mpsflow::step::correction");
   ops->extrapolate_solid_pressure(ps, nl, g, rho,
                                   scheme.walls_in_ppe ? (1 << kind_id(Kind::Dummy)) : (kAllKinds & ~kFluidOnly));
   refresh(ps.p);  // the ghost solids' extrapolated pressures, from their owners' fluid
@@ -390,18 +402,22 @@ void Simulation<D>::Impl::advance(double dt) {
   }
   // The pair kernels below read their neighbours' positions and velocities as the previous kernel left them.
   if (scheme.collision) {
+    phase.enter("mpsflow::step::collision");
     refresh_motion();
     ops->collide(ps, nl, scheme.collision_distance, scheme.collision_wall_distance, scheme.restitution, dt);
   }
   if (scheme.stabilization) {
+    phase.enter("mpsflow::step::stabilization");
     refresh_motion();
     ops->stabilize(ps, nl, scheme.stabilization_distance, dt);
   }
   if (scheme.shifting) {
+    phase.enter("mpsflow::step::shifting");
     refresh_motion();
     ops->shift(ps, nl, scheme.shifting_coefficient, scheme.shifting_max, dt, scheme.beta * c.n0_number_density);
   }
   timers.charge(Component::Operators);
+  phase.leave();
   t = t_next;
   ++step;
 }
@@ -563,11 +579,14 @@ RunSummary Simulation<D>::run() {
     while (s.t < s.end_time - 1e-12 && (s.max_steps < 0 || s.step < s.max_steps)) {
       s.timers.new_step();
       const auto step_start = std::chrono::steady_clock::now();
+      PhaseRegions region("mpsflow::step");
       const double dt = std::min(s.choose_dt(), s.end_time - s.t);
       s.advance(dt);
+      region.enter("mpsflow::check");
       s.remove_escaped();
       s.check_state();
       s.timers.mark();
+      region.enter("mpsflow::output");
       s.output->sample_probes(s.ps, s.t);
       if (next_snapshot >= 0 && s.t >= next_snapshot - 1e-12 && s.t < s.end_time - 1e-12) {
         s.output->write_snapshot(s.ps, s.t, s.step);
@@ -587,6 +606,7 @@ RunSummary Simulation<D>::run() {
         due = due || (by_wall && s.t < s.end_time - 1e-12);
       }
       if (due) {
+        region.enter("mpsflow::checkpoint");
         s.timers.mark();
         s.write_checkpoint_of(s.state(s.wall_before + elapsed()));
         s.timers.charge(Component::Output);

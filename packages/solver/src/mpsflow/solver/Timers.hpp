@@ -3,6 +3,7 @@
 /// \brief Wall time per component of the step, per step and accumulated over the run.
 #include <Kokkos_Core.hpp>
 #include <Kokkos_Timer.hpp>
+#include <impl/Kokkos_Profiling_Interface.hpp>
 #include <array>
 #include <string>
 
@@ -37,6 +38,30 @@ class Timers {
  private:
   Kokkos::Timer clock_;
   std::array<double, N> step_{}, total_{};
+};
+
+/// Kokkos profiling regions for the phases of a step, one after the other: enter() closes the open phase and
+/// opens the next, the destructor closes the last. Kokkos Tools (e.g. the space-time stack) then profile a
+/// run without code changes (doc/performance.md, "Profiling"); without a tool loaded they cost a branch.
+class PhaseRegions {
+ public:
+  PhaseRegions() = default;
+  explicit PhaseRegions(const char* first) { enter(first); }
+  PhaseRegions(const PhaseRegions&) = delete;
+  PhaseRegions& operator=(const PhaseRegions&) = delete;
+  ~PhaseRegions() { leave(); }
+  void enter(const char* name) {
+    leave();
+    Kokkos::Profiling::pushRegion(name);
+    open_ = true;
+  }
+  void leave() {
+    if (open_) Kokkos::Profiling::popRegion();
+    open_ = false;
+  }
+
+ private:
+  bool open_ = false;
 };
 
 }  // namespace mpsflow

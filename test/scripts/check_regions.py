@@ -1,0 +1,56 @@
+#!/usr/bin/python3
+"""Every phase of the step is a Kokkos profiling region, once per step, and pushes and pops balance.
+
+  check_regions.py MPSFLOW TOOL_LIBRARY CASE.xml OUT_DIR
+
+Runs CASE for 20 steps with collisions (so that every phase of the default step runs) with the region-counting
+Kokkos Tools library loaded (KOKKOS_PROFILE_LIBRARY), then reads its report.
+"""
+import os
+import subprocess
+import sys
+
+STEPS = 20
+PHASES = ["explicit", "distribute", "neighbor_search", "number_density", "source", "ppe_pinning", "ppe_assembly",
+          "ppe_solve", "ppe_scatter", "correction", "collision"]
+
+
+def main():
+    binary, tool, case, out = sys.argv[1:5]
+    os.makedirs(out, exist_ok=True)
+    report = os.path.join(out, "regions.csv")
+    env = dict(os.environ, KOKKOS_PROFILE_LIBRARY=tool, MPSFLOW_REGION_REPORT=report)
+    p = subprocess.run([binary, case, "--set", "Time/Maximum Steps=%d" % STEPS, "--set", "Scheme/Collision/Enabled=true",
+                        "--set", "Output/Directory=" + os.path.join(out, "run")], env=env, capture_output=True, text=True)
+    print(p.stdout.splitlines()[-1] if p.stdout else p.stderr)
+    rows = {}
+    footer = ""
+    for line in open(report):
+        if line.startswith("# still open"):
+            footer = line.strip()
+        elif not line.startswith("#"):
+            path, calls, seconds = line.rsplit(",", 2)
+            rows[path] = (int(calls), float(seconds))
+    ok = p.returncode == 0
+    for path, (calls, seconds) in sorted(rows.items(), key=lambda r: -r[1][1]):
+        print("  %-55s %5d calls %8.4f s" % (path, calls, seconds))
+    for ph in PHASES:
+        path = "mpsflow::step/mpsflow::step::" + ph
+        calls = rows.get(path, (0, 0))[0]
+        good = calls == STEPS
+        ok = ok and good
+        print(("ok   " if good else "FAIL ") + "%s: %d calls (one per step: %d)" % (path, calls, STEPS))
+    for top in ("mpsflow::step", "mpsflow::check", "mpsflow::output"):
+        calls = rows.get(top, (0, 0))[0]
+        good = calls == STEPS
+        ok = ok and good
+        print(("ok   " if good else "FAIL ") + "%s: %d calls" % (top, calls))
+    balanced = footer == "# still open at finalize: 0, pops without a push: 0"
+    ok = ok and balanced
+    print(("ok   " if balanced else "FAIL ") + footer.lstrip("# "))
+    print("PASS" if ok else "FAIL")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,58 @@
+/// \file kokkos_region_counter.cpp
+/// \brief A minimal Kokkos Tools library: wall time and call count of every profiling region, by its nesting
+/// path (e.g. "mpsflow::step/mpsflow::step::ppe_solve"), written at Kokkos::finalize to the file named by
+/// MPSFLOW_REGION_REPORT (stderr without it). Load it with KOKKOS_PROFILE_LIBRARY=path/to/this.so or
+/// --kokkos-tools-library=...; the ctest kokkos_profiling_regions uses it to check that every phase of the
+/// step is a region and that pushes and pops balance. Kokkos Tools' own space-time stack reads the same
+/// regions (doc/performance.md, "Profiling").
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+struct Open {
+  std::string path;
+  std::chrono::steady_clock::time_point start;
+};
+struct Total {
+  long long calls = 0;
+  double seconds = 0.0;
+};
+std::vector<Open> stack;
+std::map<std::string, Total> totals;
+long long unbalanced = 0;
+}  // namespace
+
+extern "C" {
+void kokkosp_init_library(int, uint64_t, uint32_t, void*) {}
+
+void kokkosp_push_profile_region(const char* name) {
+  const std::string path = stack.empty() ? std::string(name) : stack.back().path + "/" + name;
+  stack.push_back({path, std::chrono::steady_clock::now()});
+}
+
+void kokkosp_pop_profile_region() {
+  if (stack.empty()) {
+    ++unbalanced;
+    return;
+  }
+  Total& t = totals[stack.back().path];
+  ++t.calls;
+  t.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - stack.back().start).count();
+  stack.pop_back();
+}
+
+void kokkosp_finalize_library() {
+  const char* file = std::getenv("MPSFLOW_REGION_REPORT");
+  FILE* out = file ? std::fopen(file, "w") : stderr;
+  if (!out) out = stderr;
+  std::fprintf(out, "# region path, calls, seconds\n");
+  for (const auto& [path, t] : totals) std::fprintf(out, "%s,%lld,%.6f\n", path.c_str(), t.calls, t.seconds);
+  std::fprintf(out, "# still open at finalize: %zu, pops without a push: %lld\n", stack.size(), unbalanced);
+  if (out != stderr) std::fclose(out);
+}
+}
