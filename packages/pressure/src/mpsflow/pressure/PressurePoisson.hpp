@@ -64,19 +64,47 @@ class PressurePoisson {
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
     const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
+    // One pass over the pairs: each unknown's coupled unknown neighbours (a(r) > 0) into a compact list, and
+    // whether it touches a Dirichlet particle. The sweeps then read only that list: no distance, no role test.
+    View<int*> count("mpsflow::PPE::cluster_count", n + 1);
     Kokkos::parallel_for("mpsflow::PPE::cluster_init", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       label(i) = role(i) == U ? i : -1;
-      int t = 0;
+      int t = 0, c = 0;
       if (role(i) == U)
         for (int k = off(i); k < off(i + 1); ++k) {
           const int j = nb(k);
+          if (role(j) != U && role(j) != B) continue;
           const Vec<D> r = difference<D>(x, i, j);
-          if (role(j) == B && a_of(Kokkos::Experimental::sqrt(dot(r, r))) > 0.0) t = 1;
+          if (a_of(Kokkos::Experimental::sqrt(dot(r, r))) <= 0.0) continue;
+          if (role(j) == B) t = 1;
+          else ++c;
         }
       touches(i) = t;
+      count(i) = c;
+    });
+    View<int*> start("mpsflow::PPE::cluster_start", n + 1);
+    Kokkos::parallel_scan("mpsflow::PPE::cluster_scan", RangePolicy(0, n + 1),
+                          KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
+                            const int v = i < n ? count(i) : 0;
+                            if (final) start(i) = acc;
+                            acc += v;
+                          });
+    int total = 0;
+    Kokkos::deep_copy(total, Kokkos::subview(start, n));
+    View<int*> coupled("mpsflow::PPE::cluster_coupled", total);
+    Kokkos::parallel_for("mpsflow::PPE::cluster_fill", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+      if (role(i) != U) return;
+      int s = start(i);
+      for (int k = off(i); k < off(i + 1); ++k) {
+        const int j = nb(k);
+        if (role(j) != U) continue;
+        const Vec<D> r = difference<D>(x, i, j);
+        if (a_of(Kokkos::Experimental::sqrt(dot(r, r))) > 0.0) coupled(s++) = j;
+      }
     });
     // Min-label propagation with pointer jumping; converges to the lowest index of each cluster whatever
-    // the thread schedule, since labels only decrease.
+    // the thread schedule, since labels only decrease. Labels other threads may lower are read with relaxed
+    // atomic loads (a plain load on x86; a fetch-and-add of 0 locked the cache line at every read).
     int sweeps = 0;
     int changed = 1;
     while (changed > 0) {
@@ -86,18 +114,15 @@ class PressurePoisson {
           "mpsflow::PPE::cluster_sweep", RangePolicy(0, n),
           KOKKOS_LAMBDA(const int i, int& c) {
             if (role(i) != U) return;
-            int m = label(i);
-            for (int k = off(i); k < off(i + 1); ++k) {
-              const int j = nb(k);
-              if (role(j) != U) continue;
-              const Vec<D> r = difference<D>(x, i, j);
-              if (a_of(Kokkos::Experimental::sqrt(dot(r, r))) <= 0.0) continue;
-              const int lj = Kokkos::atomic_fetch_add(&label(j), 0);
+            int m = Kokkos::Impl::atomic_load(&label(i));
+            const int mine = m;
+            for (int k = start(i); k < start(i + 1); ++k) {
+              const int lj = Kokkos::Impl::atomic_load(&label(coupled(k)));
               if (lj < m) m = lj;
             }
-            const int lm = Kokkos::atomic_fetch_add(&label(m), 0);  // pointer jumping
+            const int lm = Kokkos::Impl::atomic_load(&label(m));  // pointer jumping
             if (lm < m) m = lm;
-            if (m < Kokkos::atomic_fetch_add(&label(i), 0)) {
+            if (m < mine) {
               Kokkos::atomic_fetch_min(&label(i), m);
               ++c;
             }
