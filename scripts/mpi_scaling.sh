@@ -31,6 +31,6 @@ for np, th in ((1, 1), (2, 1), (1, 2)):
     med = lambda f: statistics.median(f(d) for d in runs)
     sec = lambda k: med(lambda d: d["seconds"][k])
     print(f"| {np} x {th} | {med(lambda d: d['wall_seconds']):.2f} | {sec('neighbor'):.2f} | {sec('operators'):.2f} | "
-          f"{sec('assembly'):.2f} | {sec('preconditioner'):.2f} | {sec('solve'):.2f} | {runs[0]['steps']} | "
+          f"{sec('pinning') + sec('assembly') + sec('matrix'):.2f} | {sec('preconditioner'):.2f} | {sec('solve'):.2f} | {runs[0]['steps']} | "
           f"{med(lambda d: d['particle_steps_per_second']):.3g} |")
 PY

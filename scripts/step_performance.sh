@@ -26,7 +26,7 @@ run t1-tol1e-10 1 --set "$tol"
 /usr/bin/python3 - "$ROOT" t2 t1 t2-all-solids t2-reorder10 t2-tol1e-10 t1-tol1e-10 <<'PY'
 import csv, json, statistics, sys
 root, names = sys.argv[1], sys.argv[2:]
-cols = ["t_neighbor", "t_operators", "t_assembly", "t_preconditioner", "t_solve", "t_output", "t_step"]
+cols = ["t_neighbor", "t_operators", "t_pinning", "t_assembly", "t_matrix", "t_preconditioner", "t_solve", "t_output", "t_step"]
 print("| variant | threads | particles | unknowns | PPE it | " + " | ".join(c[2:] for c in cols) +
       " | particle-steps/s (step) | (step - solve) |")
 print("|---|---|---|---|---|" + "---|" * len(cols) + "---|---|")

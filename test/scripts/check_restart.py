@@ -19,7 +19,8 @@ import sys
 import h5py
 import numpy as np
 
-TIMING = {"t_neighbor", "t_operators", "t_assembly", "t_preconditioner", "t_solve", "t_output", "t_step"}
+TIMING = {"t_neighbor", "t_operators", "t_assembly", "t_preconditioner", "t_solve", "t_output", "t_pinning", "t_matrix",
+          "t_step"}
 
 
 def last_snapshot(run):

@@ -113,7 +113,8 @@ RunOutput<D>::RunOutput(fs::path dir, std::vector<ProbeDefinition> probes, MPI_C
   xdmf_ = std::make_unique<io::XdmfIndex>((dir_ / "particles.xdmf").string());
   step_log_.open(dir_ / "steps.csv");
   step_log_ << "step,time,dt,ppe_iterations,ppe_residual,ppe_converged,unknowns,dirichlet,pinned_clusters,"
-               "t_neighbor,t_operators,t_assembly,t_preconditioner,t_solve,t_output,t_step,fluid,rms_speed,max_speed\n";
+               "t_neighbor,t_operators,t_assembly,t_preconditioner,t_solve,t_output,t_pinning,t_matrix,t_step,fluid,rms_speed,"
+               "max_speed\n";
   probe_csv_.open(dir_ / "probes.csv");
   probe_csv_ << "time";
   for (const auto& p : probes_) probe_csv_ << "," << p.name;

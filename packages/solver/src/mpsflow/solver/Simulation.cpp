@@ -348,6 +348,7 @@ void Simulation<D>::Impl::advance(double dt) {
   // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
   const int pinned = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
       ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds);
+  timers.charge(Component::Pinning);
   if (nranks > 1) {
     domain->refresh(ps, role);  // the pinned particle's ghosts are Dirichlet too
     row_offset = PressurePoisson<D>::number_rows_across_ranks(
@@ -361,7 +362,7 @@ void Simulation<D>::Impl::advance(double dt) {
   phase.enter("mpsflow::step::ppe_solve");  // Tpetra matrix, Ifpack2 set-up, Belos iterations
   last_solve = linear_solver->solve(sys.A, sys.b, sys.x);
   phase.enter("mpsflow::step::ppe_scatter");
-  timers.add(Component::Assembly, last_solve.matrix_seconds);
+  timers.add(Component::Matrix, last_solve.matrix_seconds);
   timers.add(Component::Preconditioner, last_solve.preconditioner_seconds);
   timers.add(Component::Solve, last_solve.solve_seconds);
   timers.mark();

@@ -9,9 +9,12 @@
 
 namespace mpsflow {
 
-enum class Component : int { Neighbor = 0, Operators, Assembly, Preconditioner, Solve, Output, Count };
+/// Assembly is our CSR fill (and, on several ranks, the global row numbering); Pinning the isolated-cluster
+/// search before it; Matrix Tpetra's construction of the CrsMatrix, its maps and import from our CSR.
+enum class Component : int { Neighbor = 0, Operators, Assembly, Preconditioner, Solve, Output, Pinning, Matrix, Count };
 inline const char* component_name(Component c) {
-  static const char* names[] = {"neighbor", "operators", "assembly", "preconditioner", "solve", "output"};
+  static const char* names[] = {"neighbor", "operators", "assembly", "preconditioner", "solve", "output", "pinning",
+                                "matrix"};
   return names[int(c)];
 }
 
