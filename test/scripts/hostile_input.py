@@ -121,6 +121,8 @@ def main():
     # -- whole files
     case("case without Scene", [write("noscene.xml", '<ParameterList name="mpsflow">\n  <Parameter name="Dimension" type="int" value="2"/>\n</ParameterList>\n')],
          r"noscene.xml.*Scene")
+    case("an overlay run as a case (no tank, no water)", [os.path.join(src, "input/dambreak/coarse.xml")],
+         r"coarse.xml.*Scene/Tank/Size.*not given")
     case("empty file", [write("empty.xml", "")], r"empty.xml")
     case("truncated XML", [write("truncated.xml", base2[: len(base2) // 2])], r"truncated.xml")
     case("binary file", [write("binary.xml", None, bytes(range(256)) * 64)], r"binary.xml")

@@ -259,6 +259,16 @@ void validate_case(ParameterList& params, const std::string& source) {
     if (!params.isSublist("Scene"))
       throw std::invalid_argument("no \"Scene\" sublist: a case gives its Particle Spacing, Tank and Water "
                                   "(see input/hydrostatic/excited-tank-3d.xml)");
+    // The defaults would fill in a tank and water the case never described (an overlay such as
+    // input/dambreak/coarse.xml run alone): a case names them itself.
+    for (const char* part : {"Tank/Size", "Water/Upper Corner"}) {
+      const std::string entry = part, list = entry.substr(0, entry.find('/')), name = entry.substr(entry.find('/') + 1);
+      const ParameterList& scene = params.sublist("Scene");
+      if (!scene.isSublist(list) || !scene.sublist(list).isParameter(name))
+        throw std::invalid_argument("\"Scene/" + entry + "\" is not given: a case describes its tank and water "
+                                    "itself (an overlay file such as input/dambreak/coarse.xml goes with --overlay "
+                                    "after a case)");
+    }
     check_output_directory(params);
     check_string_numbers(params, *valid, "");
     params.validateParametersAndSetDefaults(*valid, 0);
