@@ -8,6 +8,9 @@
 #include <Teuchos_XMLParameterListHelpers.hpp>
 #include <csignal>
 #include <iostream>
+#include <memory>
+#include <type_traits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -30,6 +33,15 @@ void usage(std::ostream& os) {
         "                               \"Time/End Time=0.1\", Linear Solver/Solver Parameters/Convergence Tolerance=1e-6\n"
         "  --ignore-memory-limit        run a case whose estimated memory exceeds what this machine has available\n"
         "  --kokkos-...=VALUE           passed to Kokkos (e.g. --kokkos-threads=2, --kokkos-help)\n";
+}
+
+/// One --set, its error naming the case it applies to.
+void set_one(Teuchos::ParameterList& params, const std::string& assignment, const std::string& source) {
+  try {
+    mpsflow::apply_override(params, assignment);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(source + ": " + e.what());
+  }
 }
 }  // namespace
 
@@ -98,7 +110,7 @@ int main(int argc, char** argv) {
       source = restart;
       params = mpsflow::case_from_xml(mpsflow::checkpoint_parameters(restart), restart);
       const Teuchos::ParameterList before = *params;
-      for (const auto& s : sets) mpsflow::apply_override(*params, s);
+      for (const auto& s : sets) set_one(*params, s, source);
       const std::string run_dir = mpsflow::checkpoint_run_directory(restart).string();
       params->sublist("Output").set("Directory", run_dir);
       mpsflow::validate_case(*params, source);
@@ -115,7 +127,7 @@ int main(int argc, char** argv) {
     }
     if (restart.empty()) {
       for (const auto& s : sets) {
-        mpsflow::apply_override(*params, s);
+        set_one(*params, s, source);
         source += " + --set " + s;
       }
       mpsflow::validate_case(*params, source);
@@ -131,8 +143,21 @@ int main(int argc, char** argv) {
   try {
     auto comm = Teuchos::DefaultComm<int>::getComm();
     const int dim = params->get<int>("Dimension");
-    if (dim == 2) mpsflow::Simulation<2>(params, comm, restart).run();
-    else mpsflow::Simulation<3>(params, comm, restart).run();
+    // Set-up refusals (the PPE solver's settings, an output directory that cannot be made) name the case and
+    // end with 2 like the input errors above; a failure of the run itself ends with 1.
+    auto run = [&](auto dimension) {
+      constexpr int D = decltype(dimension)::value;
+      std::unique_ptr<mpsflow::Simulation<D>> sim;
+      try {
+        sim = std::make_unique<mpsflow::Simulation<D>>(params, comm, restart);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "mpsflow: " << source << ": " << e.what() << "\n";
+        return 2;
+      }
+      sim->run();
+      return 0;
+    };
+    rc = dim == 2 ? run(std::integral_constant<int, 2>{}) : run(std::integral_constant<int, 3>{});
   } catch (const std::exception& e) {
     std::cerr << "mpsflow: " << e.what() << "\n";
     rc = 1;

@@ -4,8 +4,8 @@
   hostile_input.py MPSFLOW_BINARY SOURCE_DIR WORK_DIR [--list]
 
 Every case must end with a non-zero exit below 128 (no crash, no signal) within 60 s (no hang), print one
-line "mpsflow: ..." that names what is wrong (the case's expected pattern: the file, the entry and what is
-valid), print nothing else to stderr (command-line mistakes may add the usage text), never show a C++
+line "mpsflow: ..." that names what is wrong (the case's expected pattern: the entry and what is valid) and
+the file it is about (one of the case, overlay or checkpoint paths given), print nothing else to stderr (command-line mistakes may add the usage text), never show a C++
 internals dump (Teuchos throw locations, ANONYMOUS, a header path, bad_alloc, terminate), and leave no output
 directory behind. Prints one line per case and PASS / FAIL with the counts.
 """
@@ -39,7 +39,8 @@ def main():
         assert old in text, old
         return write(name, text.replace(old, new, 1))
 
-    # (name, argv after the binary, pattern the mpsflow: line must match, usage text allowed)
+    # (name, argv after the binary, pattern the mpsflow: line must match, a command-line mistake: usage text
+    # allowed, and its line is about the options, not a file)
     cases = []
 
     def case(name, args, pattern, usage=False):
@@ -146,7 +147,7 @@ def main():
     case("two case files", [tank2, tank3], r"more than one case file")
     case("no case file", [], r"usage|case", usage=True)
     case("--restart of a case file", ["--restart", tank2], r"excited-tank-2d.xml is not an mpsflow checkpoint")
-    case("--restart with a case file", [tank2, "--restart", tank2], r"--restart")
+    case("--restart with a case file", [tank2, "--restart", tank2], r"--restart", usage=True)
     case("--restart of an empty directory", ["--restart", files], r"no checkpoint")
     # -- output directories
     tank_set("output directory under a file", "Output/Directory=%s/x" % tank2, r"Output/Directory|Directory")
@@ -181,6 +182,10 @@ def main():
             problems.append("no 'mpsflow:' line")
         elif not re.search(pattern, msg[0]):
             problems.append("message does not match /%s/" % pattern)
+        # The line names the file it is about: one of the case, overlay or checkpoint paths given.
+        named = [a for a in args if a.endswith(".xml") or a.endswith(".h5") or os.path.isdir(a)]
+        if msg and named and not usage and not any(os.path.basename(a.rstrip("/")) in msg[0] for a in named):
+            problems.append("names none of the files given")
         if not usage and len(lines) > 1:
             problems.append("%d lines on stderr" % len(lines))
         for b in BANNED:

@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <iostream>
 #include <iterator>
+#include <stdexcept>
 
 #include "mpsflow/parallel/Collective.hpp"
 #include "mpsflow/solver/CaseParameters.hpp"
@@ -96,14 +97,14 @@ template <int D>
 RunOutput<D>::RunOutput(fs::path dir, std::vector<ProbeDefinition> probes, MPI_Comm mpi, bool root,
                         const RunState* resume)
     : dir_(std::move(dir)), probes_(std::move(probes)), mpi_(mpi), root_(root) {
+  std::string problem;
   if (root_) {
     std::error_code ec;
     fs::create_directories(dir_ / "snapshots", ec);
-    if (ec)
-      throw std::runtime_error("cannot create the output directory " + dir_.string() + " (Output/Directory): " +
-                               ec.message());
+    if (ec) problem = "cannot create the output directory " + dir_.string() + " (Output/Directory): " + ec.message();
   }
-  MPI_Barrier(mpi_);  // every rank writes snapshots into it
+  problem = first_error(mpi_, problem);  // every rank writes snapshots into it, or every rank stops here
+  if (!problem.empty()) throw std::invalid_argument(problem);
   probe_values_.resize(probes_.size());  // every rank samples (collectively); rank 0 writes
   if (resume) {
     resume_from(*resume);
