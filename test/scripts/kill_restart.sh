@@ -17,27 +17,7 @@ check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
 check "the straight run completes" "grep -q completed '$out/straight.log'"
 
 # What a killed run leaves must open: every probes.csv and steps.csv row whole, the index and its files.
-leftovers_parse() {
-  $py - "$1" <<'PY'
-import csv, os, re, sys, h5py
-run = sys.argv[1]
-for log in ("probes.csv", "steps.csv"):
-    rows = list(csv.reader(open(os.path.join(run, log))))
-    bad = [r for r in rows[1:] if len(r) != len(rows[0]) or any(not c for c in r)]
-    for r in rows[1:]:
-        [float(c) for c in r]
-    assert not bad, "%s: %d torn rows" % (log, len(bad))
-text = open(os.path.join(run, "particles.xdmf")).read()
-import xml.dom.minidom
-xml.dom.minidom.parseString(text)
-files = sorted(set(re.findall(r'>(snapshots/particles_\d+\.h5):/', text)))
-for name in files:
-    with h5py.File(os.path.join(run, name), "r") as f:
-        f["position"][:]
-print("   %s: probes.csv %d rows, steps.csv %d rows, particles.xdmf names %d snapshots, all open"
-      % (run, len(list(open(os.path.join(run, "probes.csv")))) - 1, len(list(open(os.path.join(run, "steps.csv")))) - 1, len(files)))
-PY
-}
+leftovers_parse() { $py "$src/test/scripts/check_leftovers.py" "$1"; }
 
 # 1. SIGKILL from outside once the checkpoint of step 100 is on disk.
 run="$out/killed"

@@ -46,10 +46,10 @@ r="$out/vanished"
 pid=$!
 wait_for "$r/checkpoints/checkpoint-0000000050.h5" $pid
 rm -rf "$r"
-start=$(date +%s.%N)
+start=$(date +%s%3N)
 wait $pid; rc=$?
 echo "   the run said: $(grep -E '^mpsflow:' "$r.log" | head -n 3 | tr '\n' ' ')"
-check "vanished directory: the run ends at once with a message (rc $rc, $(printf '%.1f' "$(echo "$(date +%s.%N) - $start" | bc)") s after)" \
+check "vanished directory: the run ends at once with a message (rc $rc, $(( $(date +%s%3N) - start )) ms after)" \
       "[ $rc -eq 1 ] && grep -q 'vanished at step' '$r.log'"
 
 # 3. a second SIGINT during a long solve: 50 normal steps, then a restart whose PPE would not converge for minutes
@@ -65,24 +65,14 @@ sleep 2
 kill -INT $pid; sleep 0.5
 kill -0 $pid 2>/dev/null && first_pending=yes || first_pending=no
 kill -INT $pid
-start=$(date +%s.%N)
+start=$(date +%s%3N)
 wait $pid; rc=$?
-took=$(echo "$(date +%s.%N) - $start" | bc)
+took=$(( $(date +%s%3N) - start ))  # ms
 echo "   the run said: $(grep -E 'mpsflow:' "$r.slow.log" | tail -n 1)"
 check "second SIGINT: the first one waited for the step's end (still running 0.5 s later: $first_pending)" "[ $first_pending = yes ]"
-check "second SIGINT: stopped at once (rc $rc, $(printf '%.2f' "$took") s after it)" "[ $rc -eq 130 ] && [ \$(echo \"$took < 2\" | bc) -eq 1 ]"
-$py - "$r" <<'PY' && echo "ok   second SIGINT: steps.csv, probes.csv and the XDMF index parse, every snapshot it names opens" || { echo "FAIL second SIGINT: leftovers"; fail=1; }
-import csv, os, re, sys, h5py, xml.dom.minidom
-run = sys.argv[1]
-for log in ("probes.csv", "steps.csv"):
-    rows = list(csv.reader(open(os.path.join(run, log))))
-    assert all(len(r) == len(rows[0]) for r in rows[1:]), log
-    [[float(c) for c in r] for r in rows[1:]]
-text = open(os.path.join(run, "particles.xdmf")).read()
-xml.dom.minidom.parseString(text)
-for name in set(re.findall(r'>(snapshots/particles_\d+\.h5):/', text)):
-    h5py.File(os.path.join(run, name), "r")["position"][:]
-PY
+check "second SIGINT: stopped at once (rc $rc, $took ms after it)" "[ $rc -eq 130 ] && [ $took -lt 2000 ]"
+check "second SIGINT: steps.csv, probes.csv and the XDMF index parse, every snapshot it names opens" \
+      "$py '$src/test/scripts/check_leftovers.py' '$r'"
 "$bin" --restart "$r" --set "Time/Maximum Steps=-1" > "$r.restart.log" 2>&1
 check "second SIGINT: the newest checkpoint continues the run ($(sed -n 's/.*checkpoint-0*\([0-9]*\)\.h5 at step.*/step \1/p' "$r.restart.log")) to the straight run's final state" \
       "grep -q completed '$r.restart.log' && same_as_straight '$r'"

@@ -334,24 +334,9 @@ void write_hdf5_collective(const std::string& path, MPI_Comm comm, const std::ve
 }
 
 std::vector<double> read_hdf5_doubles(const std::string& path, const std::string& name, size_t* rows, size_t* cols) {
-  hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (file < 0) throw std::runtime_error("HDF5: cannot open " + path);
-  hid_t set = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
-  if (set < 0) {
-    H5Fclose(file);
-    throw std::runtime_error("HDF5: no dataset " + name + " in " + path);
-  }
-  hid_t space = H5Dget_space(set);
-  hsize_t dims[2] = {1, 1};
-  const int rank = H5Sget_simple_extent_ndims(space);
-  H5Sget_simple_extent_dims(space, dims, nullptr);
-  const size_t r = dims[0], c = rank > 1 ? dims[1] : 1;
-  std::vector<double> out(r * c);
-  if (!out.empty()) check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read", path);
-  H5Sclose(space);
-  H5Dclose(set);
-  H5Fclose(file);
-  if (rows) *rows = r;
+  size_t c = 1;
+  std::vector<double> out = read_hdf5_rows(path, name, 0, size_t(-1), &c);
+  if (rows) *rows = c ? out.size() / c : 0;
   if (cols) *cols = c;
   return out;
 }

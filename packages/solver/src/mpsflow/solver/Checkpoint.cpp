@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "mpsflow/io/Hdf5.hpp"
+#include "mpsflow/solver/ParticleDatasets.hpp"
 
 namespace mpsflow {
 
@@ -119,24 +120,7 @@ fs::path write_checkpoint(const fs::path& run_dir, const ParticleSet<D>& ps, con
   const fs::path tmp = file.string() + ".tmp";
 
   const size_t n = ps.num_owned;
-  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
-  auto hu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
-  auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.p);
-  auto hn = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.n);
-  auto hk = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.kind);
-  auto hid = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.id);
-  io::Dataset pos{"position", n, D}, vel{"velocity", n, D}, pr{"pressure", n}, nd{"number_density", n},
-      kind{"kind", n}, id{"id", n};
-  for (size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < D; ++k) {
-      pos.doubles.push_back(hx(i, k));
-      vel.doubles.push_back(hu(i, k));
-    }
-    pr.doubles.push_back(hp(i));
-    nd.doubles.push_back(hn(i));
-    kind.ints.push_back(hk(i));
-    id.ints.push_back(hid(i));
-  }
+  std::vector<io::Dataset> sets = owned_particle_datasets(ps, D);
   // One row per rank: how many particles it owned (a restart on as many ranks gives them back), its escaped
   // count and its timer totals.
   io::Dataset rows{"rank_rows", 1}, escaped{"rank_escaped", 1}, timers{"rank_timers", 1, Timers::N};
@@ -153,7 +137,7 @@ fs::path write_checkpoint(const fs::path& run_dir, const ParticleSet<D>& ps, con
     snap_n.ints.assign(s.snapshot_particles.begin(), s.snapshot_particles.end());
     probe_t.doubles = s.probe_time;
   }
-  std::vector<io::Dataset> sets = {pos, vel, pr, nd, kind, id, rows, escaped, timers, snap_t, snap_n, probe_t};
+  sets.insert(sets.end(), {rows, escaped, timers, snap_t, snap_n, probe_t});
   if (nprobe > 0) {
     io::Dataset pv{"probe_values", nsample, nprobe};
     for (size_t j = 0; j < nsample; ++j)

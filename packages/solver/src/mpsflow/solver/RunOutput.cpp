@@ -12,6 +12,7 @@
 
 #include "mpsflow/parallel/Collective.hpp"
 #include "mpsflow/solver/CaseParameters.hpp"
+#include "mpsflow/solver/ParticleDatasets.hpp"
 
 namespace mpsflow {
 
@@ -184,29 +185,9 @@ void RunOutput<D>::write_parameters(const Teuchos::ParameterList& params) const 
 template <int D>
 void RunOutput<D>::write_snapshot(const ParticleSet<D>& ps, double t, long long step) {
   const size_t n = ps.num_owned;  // every rank its own particles, in one file (ids say which is which)
-  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
-  auto hu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
-  auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.p);
-  auto hn = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.n);
-  auto hk = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.kind);
-  auto hid = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.id);
-  io::Dataset pos{"position", n, 3}, vel{"velocity", n, 3}, pr{"pressure", n, 1}, nd{"number_density", n, 1},
-      kind{"kind", n, 1}, id{"id", n, 1};
-  pos.doubles.assign(3 * n, 0.0);
-  vel.doubles.assign(3 * n, 0.0);
-  for (size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < D; ++k) {
-      pos.doubles[3 * i + k] = hx(i, k);
-      vel.doubles[3 * i + k] = hu(i, k);
-    }
-    pr.doubles.push_back(hp(i));
-    nd.doubles.push_back(hn(i));
-    kind.ints.push_back(hk(i));
-    id.ints.push_back(hid(i));
-  }
   char name[64];
   std::snprintf(name, sizeof(name), "snapshots/particles_%05d.h5", snapshot_count_++);
-  io::write_hdf5_collective((dir_ / name).string(), mpi_, {pos, vel, pr, nd, kind, id}, t, step);
+  io::write_hdf5_collective((dir_ / name).string(), mpi_, owned_particle_datasets(ps, 3), t, step);
   const long long total = global_sum(mpi_, (long long)n);
   if (!root_) return;
   snapshot_times_.push_back(t);
