@@ -14,7 +14,7 @@ MPSFLOW="${MPSFLOW_LAUNCH:-} ${MPSFLOW_BUILD:-$here/build}/apps/mpsflow"
 out="out/still-water/$DIM-$NAME"
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}" OMP_PROC_BIND="${OMP_PROC_BIND:-spread}" OMP_PLACES="${OMP_PLACES:-threads}"
 last=$($MPSFLOW "input/hydrostatic/excited-tank-$DIM.xml" --set Scene/Gravity/Type=constant \
-  --set "Time/End Time=$END" --set "Output/Snapshot Interval=0.5" --set "Output/Progress Interval=600" \
+  --set "Time/End Time=$END" --set "Output/Snapshot Interval=${SNAP:-0.5}" --set "Output/Progress Interval=600" \
   --set "Output/Directory=$out" "$@" 2>&1 | tail -n 1)
 report=$(/usr/bin/python3 scripts/check_rest.py "$out" 2>&1)
 status=$(sed -n 's/^status: \([a-z]*\).*steps to t = \([0-9.e+-]*\) s; fluid particles \([0-9]*\) at the start, \([0-9]*\) at the end.*/\1 t=\2 fluid \3->\4/p' <<<"$report")

@@ -221,6 +221,44 @@ class Operators {
     });
   }
 
+  /// Dirichlet value of the free-surface fluid particles (n* < beta n0), `Free Surface Pressure = hydrostatic`:
+  /// p_i = rho (d0/2) max(0, -a . n_i), a the body acceleration (gravity), n_i = -m_i / |m_i| the outward
+  /// normal, m_i = sum_j r_ij w(r_ij) over all neighbours within the number-density radius. A surface particle
+  /// stands for the fluid of its cell, whose centre lies half a spacing below the surface: on a horizontal
+  /// surface at rest its exact pressure is rho g d0/2, and 0 is the value of the surface itself. 0 where no
+  /// neighbour gives a direction, and for every other particle (doc/theory.md).
+  void surface_dirichlet_pressure(const ParticleSet<D>& ps, const NeighborList& nl, const View<double*>& n_star,
+                                  const double* accel, double rho, View<double*> value) const {
+    const auto x = ps.x;
+    const auto kind = ps.kind;
+    const auto off = nl.offsets;
+    const auto nb = nl.neighbors;
+    const double re = scheme_.re_number_density;
+    const double surface_n = scheme_.beta * c_.n0_number_density;
+    const double half = 0.5 * d0_;
+    double a[D];
+    for (int k = 0; k < D; ++k) a[k] = accel[k];
+    Kokkos::parallel_for("mpsflow::Operators::surface_pressure", RangePolicy(0, ps.num_owned),
+                         KOKKOS_LAMBDA(const int i) {
+                           value(i) = 0.0;
+                           if (kind(i) != kind_id(Kind::Fluid) || !(n_star(i) < surface_n)) return;
+                           double m[D] = {};
+                           for (int q = off(i); q < off(i + 1); ++q) {
+                             const Vec<D> r = difference<D>(x, i, nb(q));
+                             const double w = kernel_w(Kokkos::Experimental::sqrt(dot(r, r)), re);
+                             for (int k = 0; k < D; ++k) m[k] += r[k] * w;
+                           }
+                           double len2 = 0.0, am = 0.0;
+                           for (int k = 0; k < D; ++k) {
+                             len2 += m[k] * m[k];
+                             am += a[k] * m[k];  // -a . n |m|
+                           }
+                           if (!(len2 > 0.0)) return;
+                           const double down = am / Kokkos::Experimental::sqrt(len2);  // -a . n
+                           value(i) = down > 0.0 ? rho * half * down : 0.0;
+                         });
+  }
+
   /// HS source b_i = -(rho / (n0 dt)) Dn/Dt_i of the PPE A p = b (A = -L), for fluid rows. Fluid pairs use
   /// the HS pair term re (-r_ij . u_ij) / r^3. With `solid_flux`, a pair with a solid neighbour (excluded
   /// from the PPE) uses the Laplacian's own pair coefficient instead, (rho/dt) a(r) (-r_ij . u_ij): the

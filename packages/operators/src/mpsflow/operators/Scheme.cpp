@@ -81,6 +81,12 @@ RCP<const ParameterList> Scheme::getValidParameters() {
                                   Teuchos::tuple<std::string>("(rho/dt^2)(n*-n0)/n0", "higher order: (rho/(n0 dt)) Dn/Dt"),
                                   Teuchos::tuple(SourceModel::Standard, SourceModel::HS), "Source"));
   valid->set("Free Surface Beta", 0.97, "a particle with n* < beta n0 is on the free surface (p = 0)", range(0.5, 1.0));
+  valid->set("Free Surface Pressure", "zero",
+             "Dirichlet value of a free-surface particle: zero at its centre (the paper), or hydrostatic: "
+             "rho (d0/2) max(0, -g . n), n the outward normal from the number-density kernel, the pressure at the "
+             "particle's centre half a spacing below the surface it represents; with CMPS (reference surface) this "
+             "makes the surface particle's gradient exact on a lattice, which zero leaves at half (doc/theory.md)",
+             rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("zero", "hydrostatic"))));
   valid->set("Wall Pressure", "extrapolated",
              "extrapolated: wall and dummy particles leave the PPE and take the pressure of the fluid around them "
              "plus the hydrostatic difference; the HS source carries the wall's flux with the Laplacian's pair "
@@ -159,6 +165,7 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.gc_max_condition = list.get<double>("Gradient Correction Max Condition");
   s.gc_surface_only = list.get<std::string>("Gradient Correction Scope") == "surface";
   s.beta = list.get<double>("Free Surface Beta");
+  s.surface_pressure_hydrostatic = list.get<std::string>("Free Surface Pressure") == "hydrostatic";
   s.density_relaxation = list.get<double>("Density Relaxation");
   s.ecs = list.get<bool>("Error Compensating Source");
   s.walls_in_ppe = list.get<std::string>("Wall Pressure") == "PPE";

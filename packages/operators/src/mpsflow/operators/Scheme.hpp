@@ -23,6 +23,9 @@ struct Scheme {
   double gc_max_condition = 20.0;
   bool gc_surface_only = false;         ///< GC on free-surface particles (n* < beta n0) only       ///< GC falls back to the uncorrected sum where cond(C_i^-1) exceeds this
   double beta = 0.97;            ///< free surface: n* < beta n0
+  /// Dirichlet value of a free-surface particle: 0 at its centre (the paper), or the hydrostatic pressure half a
+  /// spacing below the surface, rho (d0/2) max(0, -g . n) with n the outward normal (doc/theory.md)
+  bool surface_pressure_hydrostatic = false;
   bool walls_in_ppe = false;
   bool solid_pressure_floor = false;  ///< extrapolated solid pressures below 0 (the free surface's) are taken as 0
   bool pmin_fluid_only = false;       ///< standard gradient: pmin_i over fluid neighbours only        ///< wall particles are PPE unknowns (theory.md) or take extrapolated pressure

@@ -34,6 +34,7 @@ struct PressureSystem {
   int num_dirichlet = 0;
   int pinned_clusters = 0;       ///< clusters with no Dirichlet particle, each pinned at one particle
   int cluster_rounds = 0;        ///< rounds of the cluster search's cross-rank merge (1 on one rank)
+  View<double*> dirichlet_value;  ///< per particle, p of a Dirichlet particle; empty: every Dirichlet p is 0
 };
 
 template <int D>
@@ -233,8 +234,9 @@ class PressurePoisson {
     return all;
   }
 
-  /// Assembles A = -L over the unknowns (Dirichlet neighbours add to the diagonal only, excluded ones
-  /// not at all), b as given per particle, and the initial guess from the particle pressure.
+  /// Assembles A = -L over the unknowns (Dirichlet neighbours add to the diagonal, and a(r) p_D to b where
+  /// their value p_D = dirichlet_value(j) is not 0; excluded ones not at all), b as given per particle, and the
+  /// initial guess from the particle pressure. An empty dirichlet_value means p_D = 0 everywhere.
   ///
   /// Rows are the owned unknowns only. On several ranks, ghost unknowns (role Unknown among the ghosts,
   /// whose roles the caller has made their owners') are columns after the owned ones, in ghost order;
@@ -243,8 +245,12 @@ class PressurePoisson {
   static PressureSystem assemble(const ParticleSet<D>& ps, const NeighborList& nl, const LaplacianCoefficient& a_of,
                                  const View<int*>& role, const View<double*>& rhs,
                                  const View<double*>& ghost_row_gid = View<double*>(),
-                                 GlobalOrdinal row_gid_offset = 0) {
+                                 GlobalOrdinal row_gid_offset = 0,
+                                 const View<double*>& dirichlet_value = View<double*>()) {
     PressureSystem sys;
+    sys.dirichlet_value = dirichlet_value;
+    const bool has_value = dirichlet_value.extent(0) > 0;
+    const int B = role_id(PressureRole::Dirichlet);
     const Index n = ps.size();
     const Index owned = ps.num_owned;
     const int U = role_id(PressureRole::Unknown), X = role_id(PressureRole::Excluded);
@@ -326,7 +332,7 @@ class PressurePoisson {
       const int i = particle_of(r);
       size_t pos = row_ptr(r);
       const size_t diag_pos = pos++;
-      double diag = 0.0;
+      double diag = 0.0, known = 0.0;
       for (int k = off(i); k < off(i + 1); ++k) {
         const int j = nb(k);
         if (role(j) == X) continue;
@@ -334,6 +340,7 @@ class PressurePoisson {
         const double a = a_of(Kokkos::Experimental::sqrt(dot(d, d)));
         if (a <= 0.0) continue;
         diag += a;
+        if (has_value && role(j) == B) known += a * dirichlet_value(j);
         if (role(j) == U) {
           col(pos) = row_of(j);
           val(pos) = -a;
@@ -355,7 +362,7 @@ class PressurePoisson {
         col(t) = c;
         val(t) = v;
       }
-      b(r) = rhs(i);
+      b(r) = rhs(i) + known;
       x0(r) = p(i);
     });
     sys.A.row_ptr = row_ptr;
@@ -393,14 +400,18 @@ class PressurePoisson {
     return offset;
   }
 
-  /// p_i = solution for owned unknowns, 0 for Dirichlet and excluded particles. Ghost unknowns (columns beyond
-  /// the rows) get 0 too: their owners solve for them, and a ghost refresh brings the value.
+  /// p_i = solution for owned unknowns, the Dirichlet value (0 unless the system carries one) for the others.
+  /// Ghost unknowns (columns beyond the rows) get 0: their owners solve for them, and a ghost refresh brings the
+  /// value. Excluded particles carry no value (0), so the Dirichlet value view holds 0 there.
   static void scatter(const PressureSystem& sys, View<double*> p) {
     const auto row_of = sys.row_of_particle;
     const auto x = sys.x;
     const int rows = sys.num_unknowns;
+    const auto known = sys.dirichlet_value;
+    const bool has_value = known.extent(0) > 0;
     Kokkos::parallel_for("mpsflow::PPE::scatter", RangePolicy(0, p.extent(0)), KOKKOS_LAMBDA(const int i) {
-      p(i) = row_of(i) >= 0 && row_of(i) < rows ? x(row_of(i)) : 0.0;
+      const bool unknown = row_of(i) >= 0;
+      p(i) = unknown && row_of(i) < rows ? x(row_of(i)) : (!unknown && has_value ? known(i) : 0.0);
     });
   }
 };

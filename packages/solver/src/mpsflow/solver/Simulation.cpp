@@ -355,7 +355,14 @@ void Simulation<D>::Impl::advance(double dt) {
         ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, row_gid);
   }
   phase.enter("mpsflow::step::ppe_assembly");
-  PressureSystem sys = PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset);
+  View<double*> surface_value;  // Free Surface Pressure = hydrostatic: the Dirichlet particles' own p
+  if (scheme.surface_pressure_hydrostatic) {
+    surface_value = View<double*>("mpsflow::Simulation::surface_pressure", n);
+    ops->surface_dirichlet_pressure(ps, nl, ps.n, g, rho, surface_value);
+    refresh(surface_value);  // a ghost Dirichlet neighbour's value, from its owner
+  }
+  PressureSystem sys =
+      PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value);
   sys.pinned_clusters = pinned;
   sys.cluster_rounds = rounds;
   timers.charge(Component::Assembly);
