@@ -32,6 +32,8 @@ def main():
     ap.add_argument("run")
     ap.add_argument("--skin", type=float, default=1.0, help="leave out fluid within this many d0 of the surface")
     ap.add_argument("--max-rms", type=float, default=None)
+    ap.add_argument("--min-rms", type=float, default=None,
+                    help="the RMS pressure error must be at least this (a test that two rules differ)")
     ap.add_argument("--max-speed", type=float, default=None)
     ap.add_argument("--max-rms-speed", type=float, default=None)
     ap.add_argument("--until", type=float, default=None, help="the run must have completed to this time [s]")
@@ -111,6 +113,9 @@ def main():
         ok = False
     if args.max_rms is not None and not rms <= args.max_rms:
         print("FAIL: RMS pressure error %.4f > %.4f" % (rms, args.max_rms))
+        ok = False
+    if args.min_rms is not None and not rms >= args.min_rms:
+        print("FAIL: RMS pressure error %.4f < %.4f" % (rms, args.min_rms))
         ok = False
     if args.max_speed is not None and not speed <= args.max_speed:
         print("FAIL: max speed %.2e > %.2e" % (speed, args.max_speed))

@@ -26,6 +26,12 @@ ecs='Scheme/Error Compensating Source=true'
 col='Scheme/Collision/Enabled=true'
 shift_='Scheme/Particle Shifting/Enabled=true'
 irr='Scene/Perturbation/Enabled=true'
+# The free-surface value (doc/theory.md "Free surface"): hydrostatic (H) or the paper's 0, and the density
+# relaxation that goes with H in the tank cases' default
+surfH='Scheme/Free Surface Pressure=hydrostatic'
+surf0='Scheme/Free Surface Pressure=zero'
+relax='Scheme/Density Relaxation=0.01'
+norelax='Scheme/Density Relaxation=0'
 # kind|name|options (options separated by ';', each "--flag value")
 jobs=(
   "sw2|mps-hs-hl|--scheme $S/mps-hs-hl.xml"
@@ -50,11 +56,24 @@ jobs=(
   "sw2|default+ECS|--set $ecs"
   "sw2|default+shifting|--set $shift_"
   "sw2|mps-hs-hl+shifting|--scheme $S/mps-hs-hl.xml;--set $shift_"
+  "sw2|default, p = 0 on the surface|--set $surf0;--set $norelax"
+  "sw2|default, p = 0 on the surface-irregular|--set $surf0;--set $norelax;--set $irr"
+  "sw2|default, p = 0 on the surface+relaxation|--set $surf0"
+  "sw2|default without relaxation|--set $norelax"
+  "sw2|default, GC on the surface instead of H|--set $surf0;--set $gc;--set Scheme/Gradient Correction Scope=surface"
+  "sw2|cmps-hs-hl+H|--scheme $S/cmps-hs-hl.xml;--set $surfH;--set $relax"
+  "sw2|cmps-hs-hl+H-irregular|--scheme $S/cmps-hs-hl.xml;--set $surfH;--set $relax;--set $irr"
+  "sw2|cmps-hs+H|--scheme $S/cmps-hs.xml;--set $surfH;--set $relax"
+  "sw2|mps-hs-hl+H|--scheme $S/mps-hs-hl.xml;--set $surfH;--set $relax"
+  "sw2|mps+H|--scheme $S/mps.xml;--set $surfH;--set $relax"
   "sw3|mps-hs-hl|--scheme $S/mps-hs-hl.xml"
   "sw3|cmps-hs-hl|--scheme $S/cmps-hs-hl.xml"
   "sw3|default|"
   "sw3|default+DS|--set $ds"
   "sw3|default-irregular|--set $irr"
+  "sw3|default, p = 0 on the surface|--set $surf0;--set $norelax"
+  "sw3|cmps-hs-hl+H|--scheme $S/cmps-hs-hl.xml;--set $surfH;--set $relax"
+  "sw3|mps-hs-hl+H|--scheme $S/mps-hs-hl.xml;--set $surfH;--set $relax"
   "db2|cmps-hs-hl|--set Scheme/Dynamic Stabilization/Enabled=false"
   "db2|cmps-hs-hl+collision|--set Scheme/Dynamic Stabilization/Enabled=false;--set $col"
   "db2|cmps-hs-hl+DS (default)|"
@@ -65,7 +84,10 @@ jobs=(
   "db2|mps-hs-hl+DS|--scheme $S/mps-hs-hl.xml"
   "db2|mps-hs-hl+collision|--scheme $S/mps-hs-hl.xml;--set Scheme/Dynamic Stabilization/Enabled=false;--set $col"
   "db2|mps+DS|--scheme $S/mps.xml"
+  "db2|cmps-hs-hl+DS+H|--set $surfH;--set $relax"
+  "db2|cmps-hs-hl+DS+H without relaxation|--set $surfH"
   "db2L|cmps-hs-hl+DS (default)|--overlay input/dambreak/column-2d-large.xml"
+  "db2L|cmps-hs-hl+DS+H|--overlay input/dambreak/column-2d-large.xml;--set $surfH;--set $relax"
   "ex3|cmps-hs-hl re2.1|--scheme $S/cmps-hs-hl.xml"
   "ex3|cmps-hs-hl re2.1+DS|--scheme $S/cmps-hs-hl.xml;--set $ds"
   "ex3|cmps-hs-hl re2.1+GC|--scheme $S/cmps-hs-hl.xml;--set $gc"
@@ -73,6 +95,9 @@ jobs=(
   "ex3|default|"
   "ex3|default+DS|--set $ds"
   "ex3|mps-hs-hl|--scheme $S/mps-hs-hl.xml"
+  "ex3|default, p = 0 on the surface|--set $surf0;--set $norelax"
+  "ex3|default-irregular|--set $irr"
+  "ex3|cmps-hs-hl re2.1+H|--scheme $S/cmps-hs-hl.xml;--set $surfH;--set $relax"
 )
 one() {
   local kind="${1%%|*}" rest="${1#*|}"
@@ -80,7 +105,7 @@ one() {
   local args=() o
   IFS=';' read -ra parts <<<"$opts"
   for o in "${parts[@]}"; do [ -n "$o" ] && args+=("${o%% *}" "${o#* }"); done
-  local tag; tag=$(echo "$name" | tr ' +()' '_p__')
+  local tag; tag=$(echo "$name" | tr ' +()=,' '_p____')
   case "$kind" in
     sw2) bash scripts/still_water.sh 2d 10 "$tag" "${args[@]}" > "$ROOT/sw2-$tag.txt" 2>&1 ;;
     sw3) bash scripts/still_water.sh 3d 2 "$tag" "${args[@]}" > "$ROOT/sw3-$tag.txt" 2>&1 ;;
@@ -108,7 +133,7 @@ fi
 /usr/bin/python3 - "$ROOT" "${jobs[@]}" <<'PY' | tee "$ROOT/table.md"
 import re, sys
 root, jobs = sys.argv[1], sys.argv[2:]
-def tag(n): return n.translate(str.maketrans(" +()", "_p__"))
+def tag(n): return n.translate(str.maketrans(" +()=,", "_p____"))
 rows = {"sw2": [], "sw3": [], "db": [], "ex3": []}
 for j in jobs:
     kind, name, _ = j.split("|", 2)
@@ -122,8 +147,8 @@ for j in jobs:
             st, t, f0, f1, pe, sp = m.groups()
             ok = st == "completed"
             rows[kind].append("| %s | %s | %s | %s | %s |" % (name, ("reached %s s" % t) if ok else ("**blew up at %s s**" % t),
-                              "%d" % (int(f0) - int(f1)), ("%.2f %%" % (100 * float(sp))) if ok else "-",
-                              ("%.1f %%" % (100 * float(pe))) if ok else "-"))
+                              "%d" % (int(f0) - int(f1)), ("%.3g %%" % (100 * float(sp))) if ok else "-",
+                              ("%.3g %%" % (100 * float(pe))) if ok else "-"))
     elif kind.startswith("db"):
         first = text.splitlines()[0] if text else ""
         m = re.search(r"completed \d+ steps to t = ([0-9.]+)", first)
@@ -138,7 +163,7 @@ for j in jobs:
         done = "completed" in text
         rows["ex3"].append("| %s | %s | %s |" % (name, "reached 0.245 s" if done else "**stopped early**",
                            m.group(1) if m else "-"))
-for key, title in (("sw2", "Still water, 2D, to t = 10 s (default = CMPS-HS-HL, re = 1.45 d0, collisions)"),
+for key, title in (("sw2", "Still water, 2D, to t = 10 s (default = CMPS-HS-HL, re = 1.45 d0, collisions, the hydrostatic surface value H, density relaxation 0.01)"),
                    ("sw3", "Still water, 3D, to t = 2 s")):
     print(("" if key == "sw2" else "\n") + title + "\n")
     print("| variant | run | fluid lost | RMS speed / sqrt(g h) | RMS p error / (rho g h) |\n|---|---|---|---|---|")

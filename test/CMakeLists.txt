@@ -111,22 +111,29 @@ mpsflow_case_test(NAME tank_at_rest_2d LABELS verification
   CHECK "scripts/check_rest.py out/tank_at_rest_2d --max-rms 0.06 --max-rms-speed 0.05")
 
 # Still water for seconds, with each tank case's default scheme (CMPS-HS-HL at the lattice-stable gradient radius
-# with collisions; doc/validation.md "Still water"). The run itself fails if a fluid particle crosses a wall or
-# anything turns non-finite. Targets of the stability issue: no particle lost, RMS speed < 0.5 % of sqrt(g h),
-# RMS pressure error < 2 % of rho g h. Measured (2 threads): 2D regular 10 s: speed 0.33 %, pressure 15.6 %;
-# 2D irregular 10 s: 0.40 %, 15.0 %; 3D regular 2 s: 1.8 %, 11.5 %. The speed target is asserted where it is met
-# (2D); the pressure error grows with the HS source's volume drift (doc/validation.md) and is asserted below
-# 0.2 (2D) / 0.15 (3D) as a guard against getting worse, not as the target.
+# with collisions, the hydrostatic free-surface value and density relaxation 0.01; doc/validation.md "Still
+# water"). The run itself fails if a fluid particle crosses a wall or anything turns non-finite. The stability
+# issue's targets, asserted as they are: no particle lost, RMS speed < 0.5 % of sqrt(g h), RMS pressure error
+# < 2 % of rho g h. Measured (1 thread): 2D regular 10 s: speed 1.9e-7, pressure 0.10 %; 2D irregular 10 s: 4e-6,
+# 0.10 %; 3D regular 2 s: 5.5e-5, 0.03 % (10 s: 5.9e-6, 0.03 %). With the paper's p = 0 on the free surface the
+# same scheme measured 0.33 % / 15.6 %, 0.40 % / 15.0 %, 1.8 % / 11.5 %.
 mpsflow_case_test(NAME still_water_2d_10s LABELS verification TIMEOUT 600
   ARGS ${tank2} --set Scene/Gravity/Type=constant "--set" "Time/End Time=10" "--set" "Output/Snapshot Interval=1"
-  CHECK "scripts/check_rest.py out/still_water_2d_10s --until 10 --no-loss --max-rms-speed 0.005 --max-rms 0.2")
+  CHECK "scripts/check_rest.py out/still_water_2d_10s --until 10 --no-loss --max-rms-speed 0.005 --max-rms 0.02")
 mpsflow_case_test(NAME still_water_2d_10s_irregular LABELS verification TIMEOUT 600
   ARGS ${tank2} --set Scene/Gravity/Type=constant --set Scene/Perturbation/Enabled=true "--set" "Time/End Time=10"
        "--set" "Output/Snapshot Interval=1"
-  CHECK "scripts/check_rest.py out/still_water_2d_10s_irregular --until 10 --no-loss --max-rms-speed 0.005 --max-rms 0.2")
+  CHECK "scripts/check_rest.py out/still_water_2d_10s_irregular --until 10 --no-loss --max-rms-speed 0.005 --max-rms 0.02")
 mpsflow_case_test(NAME still_water_3d_2s LABELS verification TIMEOUT 900
   ARGS ${tank3} --set Scene/Gravity/Type=constant "--set" "Time/End Time=2" "--set" "Output/Snapshot Interval=0.5"
-  CHECK "scripts/check_rest.py out/still_water_3d_2s --until 2 --no-loss --max-rms-speed 0.03 --max-rms 0.15")
+  CHECK "scripts/check_rest.py out/still_water_3d_2s --until 2 --no-loss --max-rms-speed 0.005 --max-rms 0.02")
+# The paper's p = 0 on the free surface, the same scheme otherwise: the top layer sinks (half the support) and
+# the pressure falls 10 % below hydrostatic within 3 s (measured 11.0 %); asserted above 5 %, so that the test
+# fails if the two rules stop differing (the comparison is the evidence for the hydrostatic rule).
+mpsflow_case_test(NAME still_water_2d_surface_zero LABELS verification TIMEOUT 600
+  ARGS ${tank2} --set Scene/Gravity/Type=constant "--set" "Time/End Time=3" "--set" "Output/Snapshot Interval=1"
+       "--set" "Scheme/Free Surface Pressure=zero" "--set" "Scheme/Density Relaxation=0"
+  CHECK "scripts/check_rest.py out/still_water_2d_surface_zero --until 3 --no-loss --min-rms 0.05")
 
 # The 2D dam break (Koshizuka & Oka's column, a = 0.146 m, d0 = 4 mm) with its default CMPS-HS-HL + DS to
 # t sqrt(g/a) = 10 (1.21 s): no blow-up (the run fails on one), the front reaches the far wall. The front runs
@@ -149,9 +156,10 @@ mpsflow_case_test(NAME excited_tank_3d_mps_hs_hl_irregular LABELS verification
        "--set" "Time/End Time=0.245" "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py out/excited_tank_3d_mps_hs_hl_irregular --until 0.245 --max-rms 0.15")
 # The paper's CMPS-HS-HL with the gradient radius in the lattice-stable window (input/hydrostatic/lattice-stable-
-# gradient.xml: re = 1.45 d0, collisions; doc/theory.md). Regular start: the issue's ceiling is 10 % to 0.245 s;
-# measured 0.015 (3D) and 0.035 (2D), asserted below 0.05 and 0.07 (about twice and more: OpenMP reductions and
-# the collision order make runs differ slightly). Irregular start: the initial disorder is a compression the
+# gradient.xml: re = 1.45 d0, collisions, the hydrostatic free-surface value, density relaxation 0.01;
+# doc/theory.md). Regular start: the stability issue's target is 3 % to 0.245 s; measured 0.0034 (3D) and 0.0068
+# (2D; with p = 0 on the free surface 0.015 and 0.035), asserted below 0.01 and 0.02 (about three times: OpenMP
+# reductions and the collision order make runs differ slightly). Irregular start: the initial disorder is a compression the
 # first period spends (the paper says so of both its schemes), and from the upturn of the designed acceleration
 # (0.147 s) the disordered set is no longer protected by the lattice argument; asserted over 0.02-0.147 s below
 # 0.12 (measured 0.080). With the case's own re = 2.1 d0 CMPS-HS-HL is 0.49 to 0.245 s (doc/validation.md).
@@ -159,7 +167,7 @@ set(lattice ${CMAKE_SOURCE_DIR}/input/hydrostatic/lattice-stable-gradient.xml)
 mpsflow_case_test(NAME excited_tank_3d_cmps_hs_hl_regular LABELS verification
   ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} "--set" "Time/End Time=0.245"
        "--set" "Output/Snapshot Interval=0"
-  CHECK "scripts/check_hydrostatic.py out/excited_tank_3d_cmps_hs_hl_regular --until 0.245 --max-rms 0.05")
+  CHECK "scripts/check_hydrostatic.py out/excited_tank_3d_cmps_hs_hl_regular --until 0.245 --max-rms 0.01")
 mpsflow_case_test(NAME excited_tank_3d_cmps_hs_hl_irregular LABELS verification
   ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} --set Scene/Perturbation/Enabled=true
        "--set" "Time/End Time=0.147" "--set" "Output/Snapshot Interval=0"
@@ -167,7 +175,7 @@ mpsflow_case_test(NAME excited_tank_3d_cmps_hs_hl_irregular LABELS verification
 mpsflow_case_test(NAME excited_tank_2d_cmps_hs_hl_regular LABELS verification
   ARGS ${tank2} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} "--set" "Time/End Time=0.245"
        "--set" "Output/Snapshot Interval=0"
-  CHECK "scripts/check_hydrostatic.py out/excited_tank_2d_cmps_hs_hl_regular --until 0.245 --max-rms 0.07")
+  CHECK "scripts/check_hydrostatic.py out/excited_tank_2d_cmps_hs_hl_regular --until 0.245 --max-rms 0.02")
 mpsflow_case_test(NAME excited_tank_2d_mps_hs_hl_regular LABELS verification
   ARGS ${tank2} --scheme ${schemes}/mps-hs-hl.xml "--set" "Time/End Time=0.245" "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py out/excited_tank_2d_mps_hs_hl_regular --until 0.245 --max-rms 0.10")
@@ -260,7 +268,7 @@ endfunction()
 mpsflow_mpi_case_test(NAME mpi_excited_tank_3d RANKS 1 2 3
   ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} "--set" "Time/End Time=0.245"
        "--set" "Output/Snapshot Interval=0"
-  CHECK "scripts/check_hydrostatic.py @RUN@ --until 0.245 --max-rms 0.05 --no-plot")
+  CHECK "scripts/check_hydrostatic.py @RUN@ --until 0.245 --max-rms 0.01 --no-plot")
 mpsflow_mpi_case_test(NAME mpi_spheric_test2_coarse RANKS 1 2 3
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
        --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true "--set" "Output/Snapshot Interval=0.25"

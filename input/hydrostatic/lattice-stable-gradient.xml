@@ -9,6 +9,12 @@
 <ParameterList name="mpsflow">
   <ParameterList name="Scheme">
     <Parameter name="Gradient re/d0" type="double" value="1.45"/>
+    <!-- The free-surface particle's Dirichlet value is the pressure at its centre, half a spacing below the
+         surface (rho g d0/2 on a flat top), not 0: with CMPS it gives the surface layer its full hydrostatic
+         support, which 0 leaves at half (the layer then sinks: the volume creep of every earlier still-water run).
+         With a weak density-error term against the slow drift that remains (doc/theory.md, "Free surface"). -->
+    <Parameter name="Free Surface Pressure" type="string" value="hydrostatic"/>
+    <Parameter name="Density Relaxation" type="double" value="0.01"/>
     <ParameterList name="Collision">
       <Parameter name="Enabled" type="bool" value="true"/>
     </ParameterList>

@@ -1,6 +1,9 @@
 <!-- Scheme overlay: give it to mpsflow with the scheme option, e.g. mpsflow CASE.xml (dash dash)scheme THIS.xml -->
 <ParameterList name="mpsflow">
   <ParameterList name="Scheme">
+    <!-- The paper's free surface (p = 0 at the surface particle's centre) and pure HS, whatever the case sets -->
+    <Parameter name="Free Surface Pressure" type="string" value="zero"/>
+    <Parameter name="Density Relaxation" type="double" value="0.0"/>
     <Parameter name="Gradient" type="string" value="CMPS"/>
     <Parameter name="Laplacian" type="string" value="HL"/>
     <Parameter name="Source" type="string" value="HS"/>

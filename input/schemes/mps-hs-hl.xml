@@ -3,6 +3,9 @@
      at 0.87 s, 3D at 0.45 s; doc/validation.md, section 3); kept for comparison. -->
 <ParameterList name="mpsflow">
   <ParameterList name="Scheme">
+    <!-- The paper's free surface (p = 0 at the surface particle's centre) and pure HS, whatever the case sets -->
+    <Parameter name="Free Surface Pressure" type="string" value="zero"/>
+    <Parameter name="Density Relaxation" type="double" value="0.0"/>
     <Parameter name="Gradient" type="string" value="standard"/>
     <Parameter name="Laplacian" type="string" value="HL"/>
     <Parameter name="Source" type="string" value="HS"/>

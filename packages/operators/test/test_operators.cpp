@@ -11,6 +11,9 @@
 ///   sum_i grad p_i = 0 to round-off;
 /// - the CMPS reference on a cut support: a surface particle (p = 0) of a hydrostatic field is not pushed by a
 ///   negative pressure elsewhere with the surface reference, and is with the minimum reference.
+/// - the free surface's hydrostatic Dirichlet value: rho g d0/2 on a horizontal top, 0 on a side and on a bottom
+///   face and inside; with it the CMPS gradient of a surface particle of a hydrostatic lattice is exact (re =
+///   1.45 d0, to 1e-10) or within 1.6 % (2.1 d0), where p = 0 at its centre gives about half.
 /// Catches: sign errors, wrong normalisation (n0, lambda0, the (5-d) of HL), a non-antisymmetric gradient.
 #include <algorithm>
 #include <random>
@@ -654,6 +657,71 @@ void cmps_reference_on_the_surface() {
   }
 }
 
+/// A lattice cube of fluid; gravity -z. Dirichlet values from Operators::surface_dirichlet_pressure, then the CMPS
+/// gradient of the hydrostatic field whose surface lies d0/2 above the top row, at the top-centre particle.
+template <int D>
+void surface_dirichlet_value() {
+  const double d0 = 0.1, rho = 1000.0, g = 9.81;
+  Lattice<D> L = make_lattice<D>(4, d0);
+  NeighborSearch<D> search;
+  const NeighborList nl = search.build(L.ps, 2.1 * d0);
+  const int n = L.ps.size();
+  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.ps.x);
+  auto find = [&](double side, double height) {  // the particle at x_0 = side, z = height, other axes 0
+    for (int i = 0; i < n; ++i) {
+      bool ok = std::abs(hx(i, 0) - side) < 1e-9 && std::abs(hx(i, D - 1) - height) < 1e-9;
+      for (int k = 1; k + 1 < D; ++k) ok = ok && std::abs(hx(i, k)) < 1e-9;
+      if (ok) return i;
+    }
+    return -1;
+  };
+  const double top = 4 * d0;
+  const int surface = find(0.0, top), bottom = find(0.0, -top), side = find(-top, 0.0), inside = find(0.0, 0.0);
+  double accel[D] = {};
+  accel[D - 1] = -g;
+  const std::string dim = std::to_string(D) + "D";
+  for (double re_grad : {1.45, 2.1}) {
+    Scheme scheme = scheme_for<D>(LaplacianModel::HL, GradientModel::CMPS, d0);
+    scheme.re_gradient = re_grad * d0;
+    Operators<D> ops(scheme, d0);
+    View<double*> nd("n", n), value("value", n);
+    ops.number_density(L.ps, nl, nd);
+    ops.surface_dirichlet_pressure(L.ps, nl, nd, accel, rho, value);
+    const double expect = rho * g * d0 / 2;
+    if (re_grad == 1.45) {
+      std::cout << "  " << dim << " surface value / (rho g d0/2): top " << at<D>(value, surface) / expect
+                << ", bottom " << at<D>(value, bottom) / expect << ", side " << at<D>(value, side) / expect
+                << ", inside " << at<D>(value, inside) / expect << "\n";
+      test::check(std::abs(at<D>(value, surface) / expect - 1) < 1e-12, dim + ": a horizontal top takes rho g d0/2");
+      test::check(at<D>(value, bottom) == 0.0, dim + ": a downward-facing surface takes 0");
+      test::check(std::abs(at<D>(value, side)) < 1e-9 * expect, dim + ": a vertical side takes 0 (no depth below it)");
+      test::check(at<D>(value, inside) == 0.0, dim + ": a particle with full support is no surface particle: 0");
+    }
+    for (bool hydrostatic : {true, false}) {
+      // The hydrostatic field of each rule: p = rho g (h - z) with h = top + d0/2 (the top row then holds
+      // rho g d0/2) or h = top (the top row holds 0 at its centre, the paper's rule)
+      View<double*> p("p", n);
+      auto hp = Kokkos::create_mirror_view(p);
+      const double h = hydrostatic ? top + 0.5 * d0 : top;
+      for (int i = 0; i < n; ++i) hp(i) = rho * g * (h - hx(i, D - 1));
+      Kokkos::deep_copy(p, hp);
+      View<double* [D]> grad("grad", n);
+      ops.gradient(L.ps, p, nl, kAllKinds, kAllKinds, grad);
+      auto hg = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), grad);
+      const double ratio = -hg(surface, D - 1) / (rho * g);
+      const std::string name = dim + " CMPS, gradient re = " + test::str(re_grad) + " d0, surface p " +
+                               (hydrostatic ? "rho g d0/2" : "0");
+      std::cout << "  " << name << ": vertical gradient at the top particle / (rho g) = " << ratio << "\n";
+      if (!hydrostatic)
+        test::check(std::abs(ratio - 0.5) < 1e-10, name + ": half the hydrostatic support");
+      else if (re_grad == 1.45)
+        test::check(std::abs(ratio - 1) < 1e-10, name + ": the full hydrostatic support, exactly");
+      else
+        test::check(std::abs(ratio - 1) < 0.016, name + ": the hydrostatic support within 1.6 %");
+    }
+  }
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   laplacians_and_gradients<2>();
@@ -672,5 +740,7 @@ int main(int argc, char** argv) {
   cmps_momentum<3>();
   cmps_reference_on_the_surface<2>();
   cmps_reference_on_the_surface<3>();
+  surface_dirichlet_value<2>();
+  surface_dirichlet_value<3>();
   return session.result();
 }

@@ -2,7 +2,9 @@
 /// factorisation succeeds), every row diagonally dominant; a closed, completely full tank (one cluster
 /// with no Dirichlet particle) is singular before pinning (A 1 = 0) and nonsingular after; the solve through
 /// LinearSolver returns the pressure that makes A p = b.
-/// Catches: asymmetric assembly, Dirichlet neighbours lost from the diagonal, a singular PPE left in.
+/// With Dirichlet values (the hydrostatic free-surface rule), a constant value c on every Dirichlet particle
+/// shifts the solution by exactly c (A's rows sum to their Dirichlet coefficients), and scatter writes c there.
+/// Catches: asymmetric assembly, Dirichlet values lost from b or from the scattered pressure, Dirichlet neighbours lost from the diagonal, a singular PPE left in.
 #include <Teuchos_DefaultComm.hpp>
 #include <map>
 #include <vector>
@@ -133,6 +135,73 @@ void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
                   test::str(res.relative_residual) + ")");
 }
 
+/// The open 2D/3D tank, HL, walls extrapolated: solve with every Dirichlet particle at 0, then at c; the
+/// unknowns must move by c, the Dirichlet particles must read c, the excluded ones 0.
+template <int D>
+void dirichlet_values() {
+  const std::string what = std::to_string(D) + "D open tank with Dirichlet values";
+  SceneDescription s;
+  s.d0 = 0.1;
+  const double L = D == 3 ? 0.6 : 1.0;
+  s.tank_size = {L, D == 3 ? L : 0.5, D == 3 ? 0.5 : 0.0};
+  s.water.push_back({{0, 0, 0}, {L, D == 3 ? L : 0.4, D == 3 ? 0.4 : 0}, "Scene/Water"});
+  Scheme sch;
+  sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
+  ParticleSet<D> ps = to_particle_set<D>(build_particles(s, D, sch.max_radius()));
+  Operators<D> ops(sch, s.d0);
+  NeighborSearch<D> search;
+  const NeighborList nl = search.build(ps, sch.max_radius());
+  ops.number_density(ps, nl, ps.n);
+  View<int*> role = PressurePoisson<D>::classify(ps, ps.n, 0.97 * ops.constants().n0_number_density, false);
+  View<double*> rhs("rhs", ps.size());
+  Kokkos::deep_copy(rhs, 1.0);
+  const auto a = ops.laplacian_coefficient();
+  PressurePoisson<D>::pin_isolated_clusters(ps, nl, a, role);
+  const double c = 49.05;  // rho g d0/2 of water at d0 = 0.01 m
+  View<double*> value("value", ps.size());
+  auto hrole = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
+  auto hv = Kokkos::create_mirror_view(value);
+  for (size_t i = 0; i < hv.extent(0); ++i) hv(i) = hrole(i) == role_id(PressureRole::Dirichlet) ? c : 0.0;
+  Kokkos::deep_copy(value, hv);
+  Teuchos::ParameterList list;
+  list.set("Solver", "CG");
+  list.sublist("Solver Parameters").set("Convergence Tolerance", 1e-12);
+  list.set("Preconditioner", "RELAXATION");
+  list.sublist("Preconditioner Parameters").set("relaxation: type", "Jacobi");
+  LinearSolver solver(Teuchos::DefaultComm<int>::getComm(), list);
+  View<double*> p0("p0", ps.size()), p1("p1", ps.size());
+  for (bool with : {false, true}) {
+    PressureSystem sys = with ? PressurePoisson<D>::assemble(ps, nl, a, role, rhs, View<double*>(), 0, value)
+                              : PressurePoisson<D>::assemble(ps, nl, a, role, rhs);
+    Kokkos::deep_copy(sys.x, 0.0);
+    const auto res = solver.solve(sys.A, sys.b, sys.x);
+    test::check(res.converged, what + ": solved (" + std::to_string(res.iterations) + " iterations)");
+    PressurePoisson<D>::scatter(sys, with ? p1 : p0);
+  }
+  auto h0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p0);
+  auto h1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p1);
+  double worst = 0.0, scale = 0.0;
+  int dirichlet = 0, unknown = 0;
+  bool dirichlet_ok = true, excluded_ok = true;
+  for (size_t i = 0; i < h0.extent(0); ++i) {
+    scale = std::max(scale, std::abs(h0(i)));
+    if (hrole(i) == role_id(PressureRole::Unknown)) {
+      worst = std::max(worst, std::abs(h1(i) - h0(i) - c));
+      ++unknown;
+    } else if (hrole(i) == role_id(PressureRole::Dirichlet)) {
+      dirichlet_ok = dirichlet_ok && h1(i) == c && h0(i) == 0.0;
+      ++dirichlet;
+    } else
+      excluded_ok = excluded_ok && h1(i) == 0.0;
+  }
+  std::cout << "  " << what << ": " << unknown << " unknowns, " << dirichlet << " Dirichlet at c = " << c
+            << " Pa; largest |p_c - p_0 - c| = " << worst << " Pa (p up to " << scale << ")\n";
+  test::check(dirichlet > 0 && unknown > 0, what + ": both roles present");
+  test::check(worst < 1e-8 * scale, what + ": the solution moves by exactly c");
+  test::check(dirichlet_ok, what + ": scatter writes c on the Dirichlet particles (0 without values)");
+  test::check(excluded_ok, what + ": excluded particles stay at 0");
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   for (bool walls : {true, false})
@@ -142,5 +211,7 @@ int main(int argc, char** argv) {
       tank<3>(false, lap, walls);
       tank<3>(true, lap, walls);
     }
+  dirichlet_values<2>();
+  dirichlet_values<3>();
   return session.result();
 }
