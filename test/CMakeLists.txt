@@ -180,6 +180,31 @@ mpsflow_case_test(NAME excited_tank_2d_mps_hs_hl_regular LABELS verification
   ARGS ${tank2} --scheme ${schemes}/mps-hs-hl.xml "--set" "Time/End Time=0.245" "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py out/excited_tank_2d_mps_hs_hl_regular --until 0.245 --max-rms 0.10")
 
+# CG + Chebyshev with the Gershgorin bound lambda_max = 2 (input/solvers/cg-chebyshev.xml; doc/performance.md):
+# with Ifpack2's own eigenvalue estimate the coarse dam break broke down at step 35 (non-positive p^T A p), so its
+# run to 0.2 s (about 100 steps) fails without the bound; and the solution is CG + Jacobi's: the excited tank's
+# probe A (non-zero from the first step; the dam break's probes are 0 before the impact) over 100 steps within
+# 1e-4 of its scale, both solved to 1e-8.
+add_test(NAME chebyshev_bound_dam_break COMMAND mpsflow ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml
+         --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml --scheme ${schemes}/mps-hs-hl.xml
+         --set Scheme/Collision/Enabled=true "--set" "Time/End Time=0.2" "--set" "Output/Snapshot Interval=0"
+         --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-chebyshev.xml --set Output/Directory=out/chebyshev_bound_dam_break
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(chebyshev_bound_dam_break PROPERTIES LABELS verification ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+                     TIMEOUT 300)
+foreach(p cg-jacobi cg-chebyshev)
+  add_test(NAME chebyshev_bound_tank_${p} COMMAND mpsflow ${tank3} "--set" "Time/End Time=0.1"
+           "--set" "Output/Snapshot Interval=0" --solver ${CMAKE_SOURCE_DIR}/input/solvers/${p}.xml
+           --set Output/Directory=out/chebyshev_bound_tank_${p} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(chebyshev_bound_tank_${p} PROPERTIES FIXTURES_SETUP chebyshev_bound_tank_${p}
+                       LABELS verification ENVIRONMENT "${MPSFLOW_TEST_ENV}" TIMEOUT 300)
+endforeach()
+add_test(NAME chebyshev_bound_tank_same COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/compare_runs.py
+         out/chebyshev_bound_tank_cg-jacobi out/chebyshev_bound_tank_cg-chebyshev --steps 100 --probe-tol 1e-4
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(chebyshev_bound_tank_same PROPERTIES
+                     FIXTURES_REQUIRED "chebyshev_bound_tank_cg-jacobi;chebyshev_bound_tank_cg-chebyshev" LABELS verification)
+
 # ---------------------------------------------------------------- verification: SPHERIC Test 2, coarse
 # The P1 windows are each scheme's, from an ensemble of five seeded perturbed starts
 # (bash scripts/spheric_ensemble.sh SCHEME 5 coarse --set Scheme/Collision/Enabled=true; doc/validation.md):
