@@ -4,7 +4,7 @@
 # below the top layer and the RMS / max fluid speed (of sqrt(g h)).
 #   bash scripts/still_water.sh 2d|3d END NAME [mpsflow options...]
 # e.g. bash scripts/still_water.sh 2d 10 mps-hs-hl --scheme input/schemes/mps-hs-hl.xml
-# Output in out/still-water/DIM-NAME. On several MPI ranks: MPSFLOW_LAUNCH="mpirun -np 2 --bind-to none"
+# Output in out/still-water/DIM-NAME; snapshots every 0.5 s, or every $SNAP s (SNAP=0.05 bash scripts/still_water.sh ...). On several MPI ranks: MPSFLOW_LAUNCH="mpirun -np 2 --bind-to none"
 # OMP_NUM_THREADS=1 OMP_PROC_BIND=false bash scripts/still_water.sh ... (ranks sharing a core wait for each other).
 set -uo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"

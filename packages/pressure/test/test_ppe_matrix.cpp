@@ -79,18 +79,35 @@ double max_row_sum(const HostCsr& A) {
   return m;
 }
 
+/// The small tank of these tests: d0 = 0.1 m, water 0.4 m deep (open top) or filling a closed tank.
 template <int D>
-void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
-  const std::string what = std::to_string(D) + "D " + (closed_and_full ? "closed full tank" : "open tank") +
-                           (lap == LaplacianModel::HL ? ", HL" : ", standard") +
-                           (walls_in_ppe ? ", walls in the PPE" : ", walls extrapolated");
+SceneDescription small_tank(bool closed_and_full) {
   SceneDescription s;
   s.d0 = 0.1;
   const double L = D == 3 ? 0.6 : 1.0;
   s.tank_size = {L, D == 3 ? L : 0.5, D == 3 ? 0.5 : 0.0};
   s.open_top = !closed_and_full;
-  const double top = closed_and_full ? (D == 3 ? 0.5 : 0.5) : (D == 3 ? 0.4 : 0.4);
+  const double top = closed_and_full ? 0.5 : 0.4;
   s.water.push_back({{0, 0, 0}, {L, D == 3 ? L : top, D == 3 ? top : 0}, "Scene/Water"});
+  return s;
+}
+
+/// CG + Jacobi to a relative tolerance.
+Teuchos::ParameterList cg_jacobi(double tol) {
+  Teuchos::ParameterList list;
+  list.set("Solver", "CG");
+  list.sublist("Solver Parameters").set("Convergence Tolerance", tol);
+  list.set("Preconditioner", "RELAXATION");
+  list.sublist("Preconditioner Parameters").set("relaxation: type", "Jacobi");
+  return list;
+}
+
+template <int D>
+void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
+  const std::string what = std::to_string(D) + "D " + (closed_and_full ? "closed full tank" : "open tank") +
+                           (lap == LaplacianModel::HL ? ", HL" : ", standard") +
+                           (walls_in_ppe ? ", walls in the PPE" : ", walls extrapolated");
+  const SceneDescription s = small_tank<D>(closed_and_full);
   Scheme sch;
   sch.laplacian = lap;
   sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
@@ -123,11 +140,7 @@ void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
   test::check(symmetric(h), what + ": matrix is symmetric to the bit");
   test::check(cholesky_succeeds(h), what + ": matrix is positive definite (dense Cholesky succeeds)");
 
-  Teuchos::ParameterList list;
-  list.set("Solver", "CG");
-  list.sublist("Solver Parameters").set("Convergence Tolerance", 1e-10);
-  list.set("Preconditioner", "RELAXATION");
-  list.sublist("Preconditioner Parameters").set("relaxation: type", "Jacobi");
+  Teuchos::ParameterList list = cg_jacobi(1e-10);
   LinearSolver solver(Teuchos::DefaultComm<int>::getComm(), list);
   const auto res = solver.solve(sys.A, sys.b, sys.x);
   test::check(res.converged && res.relative_residual < 1e-9,
@@ -140,11 +153,7 @@ void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
 template <int D>
 void dirichlet_values() {
   const std::string what = std::to_string(D) + "D open tank with Dirichlet values";
-  SceneDescription s;
-  s.d0 = 0.1;
-  const double L = D == 3 ? 0.6 : 1.0;
-  s.tank_size = {L, D == 3 ? L : 0.5, D == 3 ? 0.5 : 0.0};
-  s.water.push_back({{0, 0, 0}, {L, D == 3 ? L : 0.4, D == 3 ? 0.4 : 0}, "Scene/Water"});
+  const SceneDescription s = small_tank<D>(false);
   Scheme sch;
   sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
   ParticleSet<D> ps = to_particle_set<D>(build_particles(s, D, sch.max_radius()));
@@ -163,11 +172,7 @@ void dirichlet_values() {
   auto hv = Kokkos::create_mirror_view(value);
   for (size_t i = 0; i < hv.extent(0); ++i) hv(i) = hrole(i) == role_id(PressureRole::Dirichlet) ? c : 0.0;
   Kokkos::deep_copy(value, hv);
-  Teuchos::ParameterList list;
-  list.set("Solver", "CG");
-  list.sublist("Solver Parameters").set("Convergence Tolerance", 1e-12);
-  list.set("Preconditioner", "RELAXATION");
-  list.sublist("Preconditioner Parameters").set("relaxation: type", "Jacobi");
+  Teuchos::ParameterList list = cg_jacobi(1e-12);
   LinearSolver solver(Teuchos::DefaultComm<int>::getComm(), list);
   View<double*> p0("p0", ps.size()), p1("p1", ps.size());
   for (bool with : {false, true}) {
