@@ -142,6 +142,15 @@ mpsflow_case_test(NAME dam_break_2d LABELS verification TIMEOUT 900
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/column-2d.xml
   CHECK "scripts/surge_front.py out/dam_break_2d --max-error 0.25")
 
+# The same dam break with Verlet lists (skin 1 d0): every step's lists checked against brute force (a list that
+# differs fails the run at that step), the run completes, and at least half of the steps reuse their candidates
+# (measured: 2499 of 4000; at Courant 0.2 the fastest particle moves 0.2 d0 a step, so a skin of 0.3 d0 rebuilds
+# nearly every step).
+mpsflow_case_test(NAME verlet_dam_break_2d LABELS verification TIMEOUT 900
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/column-2d.xml --set "Neighbor Search/Skin=1.0"
+       --set "Neighbor Search/Verify Lists=true" --set "Output/Snapshot Interval=0.05"
+  CHECK "test/scripts/check_lists.py out/verlet_dam_break_2d --min-reuse 0.5")
+
 # The paper's excited tank at its resolution (d0 = 0.01 m, dt = 1e-3 s) to t = 0.245 s, RMS error of p at A
 # over (rho g h_A). Standard gradient + HS + HL: below 10 % on the regular start (measured 4.2 %), below 15 % on
 # the irregular one (measured 11.3 %: the +-0.05 d0 displacements are never corrected by HS, which sees only
@@ -300,6 +309,21 @@ mpsflow_mpi_case_test(NAME mpi_spheric_test2_coarse RANKS 1 2 3
   SAME_ARGS --steps 150 --count-steps 150
   CHECK "scripts/compare_spheric.py @RUN@ @RUN@ --until 1.0 --check-coarse --p1-peak-band 17700 57900 --p1-arrival-window 0.424 0.463")
 
+# Verlet lists on 1 and 2 ranks (the 3D excited tank, 50 steps, skin 0.5 d0): every step's lists checked against
+# brute force on every rank (Neighbor Search/Verify Lists; between rebuilds the ghosts stay and only their motion
+# is refreshed), most steps reuse their candidates, and 2 ranks give 1 rank's probes.
+mpsflow_mpi_case_test(NAME mpi_verlet_tank_3d RANKS 1 2
+  ARGS ${tank3} --set "Time/End Time=0.05" --set "Output/Snapshot Interval=0" --set "Neighbor Search/Skin=0.5"
+       --set "Neighbor Search/Verify Lists=true"
+  CHECK "test/scripts/check_lists.py @RUN@ --min-reuse 0.8")
+# ... and where particles move between ranks (the coarse dam break, 150 steps to t = 0.3 s, skin 1 d0): rebuilds
+# with migration and new ghosts, the same counts and probes on 2 ranks as on 1.
+mpsflow_mpi_case_test(NAME mpi_verlet_spheric_coarse RANKS 1 2
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
+       --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true "--set" "Output/Snapshot Interval=0.1"
+       --set "Time/Maximum Steps=150" --set "Neighbor Search/Skin=1.0"
+  SAME_ARGS --steps 150 --count-steps 150
+  CHECK "test/scripts/check_lists.py @RUN@ --min-reuse 0.4")
 # SIGTERM to one rank stops both at the end of the same step, with the final snapshot and the summary written.
 add_test(NAME mpi_signal_stops_every_rank
          COMMAND bash ${CMAKE_SOURCE_DIR}/test/scripts/mpi_signal.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:mpsflow>
@@ -347,6 +371,15 @@ add_test(NAME restart_equivalence_dam_break
                  ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
                  --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+# Verlet lists (Neighbor Search/Skin): the same dam break with a skin of 0.5 d0, stopped at a checkpoint and
+# restarted, against the straight run: bitwise (a checkpoint ends the candidates' life in both runs).
+add_test(NAME restart_equivalence_verlet
+         COMMAND bash ${restart_eq} $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/out/restart_verlet 300 150 0 1 1
+                 ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
+                 --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true --set "Neighbor Search/Skin=0.5"
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(restart_equivalence_verlet PROPERTIES LABELS "unit;restart" ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+                     TIMEOUT 600 PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
 # kill -9 after a checkpoint, and inside a checkpoint write (MPSFLOW_TEST_FAULT), then restart from what is on disk.
 add_test(NAME restart_after_kill
          COMMAND bash ${CMAKE_SOURCE_DIR}/test/scripts/kill_restart.sh $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR}

@@ -10,6 +10,7 @@
 
 #include "TestSupport.hpp"
 #include "mpsflow/neighbor/NeighborList.hpp"
+#include "mpsflow/neighbor/VerletList.hpp"
 
 using namespace mpsflow;
 
@@ -173,6 +174,111 @@ void runaway() {
                   " cells, lists equal brute force (" + std::to_string(pairs) + " pairs)");
 }
 
+/// Verlet lists: particles take random steps (each up to 0.15 of the skin per step, so a particle may reach
+/// skin/2 after a few); at every step the filtered list must equal brute force and a fresh cell search at the
+/// radius, a rebuild must come only when some particle has moved skin/2 or more, and most steps must reuse.
+template <int D>
+void verlet() {
+  ParticleSet<D> ps = make_set<D>(false, D == 3 ? 12 : 36, 5);
+  const double radius = 0.21, skin = 0.06;
+  const std::string what = std::to_string(D) + "D Verlet list";
+  NeighborSearch<D> search, fresh;
+  VerletList<D> verlet(radius, skin);
+  test::check(verlet.stale(ps), what + ": stale before the first build");
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> step(-0.15 * skin / std::sqrt(double(D)), 0.15 * skin / std::sqrt(double(D)));
+  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+  std::vector<double> x_built(size_t(ps.size()) * D);
+  auto remember = [&] {
+    for (int i = 0; i < ps.size(); ++i)
+      for (int k = 0; k < D; ++k) x_built[i * D + k] = x(i, k);
+  };
+  remember();
+  bool all_equal = true, rebuilds_right = true;
+  long long pairs_total = 0;
+  const int steps = 40;
+  for (int s = 0; s < steps; ++s) {
+    double moved2 = 0.0;  // the largest displacement since the last build, on the host
+    for (int i = 0; i < ps.size(); ++i) {
+      double d2 = 0.0;
+      for (int k = 0; k < D; ++k) d2 += (x(i, k) - x_built[i * D + k]) * (x(i, k) - x_built[i * D + k]);
+      moved2 = std::max(moved2, d2);
+    }
+    const bool stale = verlet.stale(ps);
+    rebuilds_right = rebuilds_right && (s == 0 || stale == (4.0 * moved2 >= skin * skin));
+    if (stale) {
+      verlet.rebuild(ps, search, false);
+      remember();
+    }
+    const NeighborList nl = verlet.filter(ps);
+    long long pairs = 0;
+    all_equal = all_equal && matches_brute_force<D>(ps, nl, radius, &pairs) &&
+                brute_force_mismatches<D>(ps, nl, radius, ps.size()) == 0;
+    const NeighborList direct = fresh.build(ps, radius);
+    long long direct_pairs = 0;
+    all_equal = all_equal && matches_brute_force<D>(ps, direct, radius, &direct_pairs) && direct_pairs == pairs;
+    pairs_total += pairs;
+    for (int i = 0; i < ps.size(); ++i)
+      for (int k = 0; k < D; ++k) x(i, k) += step(rng);
+    Kokkos::deep_copy(ps.x, x);
+  }
+  test::check(all_equal && pairs_total > 0,
+              what + ": at each of " + std::to_string(steps) + " steps the list equals brute force (" +
+                  std::to_string(pairs_total) + " pairs in all)");
+  test::check(rebuilds_right, what + ": rebuilt exactly when a particle had moved skin/2 or more");
+  test::check(verlet.builds() > 1 && verlet.reuses() > verlet.builds(),
+              what + ": " + std::to_string(verlet.builds()) + " builds, " + std::to_string(verlet.reuses()) +
+                  " steps from earlier candidates");
+  verlet.invalidate();
+  test::check(verlet.stale(ps), what + ": stale after invalidate()");
+}
+
+/// brute_force_mismatches, the run-time check behind "Neighbor Search/Verify Lists", must catch a list with a
+/// neighbour missing, one too many (beyond the radius), and a duplicate, and pass the right list.
+template <int D>
+void brute_force_check() {
+  ParticleSet<D> ps = make_set<D>(false, D == 3 ? 10 : 30, 9);
+  const double radius = 0.21;
+  NeighborSearch<D> search;
+  const NeighborList nl = search.build(ps, radius);
+  const std::string what = std::to_string(D) + "D brute-force check";
+  test::check(brute_force_mismatches<D>(ps, nl, radius, ps.size()) == 0, what + ": passes the right list");
+  auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.offsets);
+  auto nb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.neighbors);
+  int row = 0;
+  while (off(row + 1) - off(row) < 2) ++row;
+  // The same list with the row's last neighbour replaced: by a particle beyond the radius, by a duplicate.
+  auto corrupt = [&](int value) {
+    NeighborList bad = nl;
+    bad.neighbors = View<int*>("bad", nl.neighbors.extent(0));
+    auto h = Kokkos::create_mirror_view(bad.neighbors);
+    Kokkos::deep_copy(h, nb);
+    h(off(row + 1) - 1) = value;
+    Kokkos::deep_copy(bad.neighbors, h);
+    Index first = -2;
+    const Index n_bad = brute_force_mismatches<D>(ps, bad, radius, ps.size(), &first);
+    return n_bad == 1 && first == row;
+  };
+  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+  int far = 0;
+  for (;; ++far) {
+    double r2 = 0.0;
+    for (int k = 0; k < D; ++k) r2 += (x(far, k) - x(row, k)) * (x(far, k) - x(row, k));
+    if (r2 > 4 * radius * radius) break;
+  }
+  test::check(corrupt(far), what + ": catches a neighbour beyond the radius (and so one missing)");
+  test::check(corrupt(nb(off(row))), what + ": catches a duplicate");
+  NeighborList short_list = nl;  // the row's count one short: its last neighbour missing, the next row shifted
+  short_list.offsets = View<int*>("short", nl.offsets.extent(0));
+  auto so = Kokkos::create_mirror_view(short_list.offsets);
+  Kokkos::deep_copy(so, off);
+  so(row + 1) -= 1;
+  Kokkos::deep_copy(short_list.offsets, so);
+  Index first = -2;
+  test::check(brute_force_mismatches<D>(ps, short_list, radius, ps.size(), &first) >= 1 && first == row,
+              what + ": catches a missing neighbour");
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   run<2>(false, 40);
@@ -183,5 +289,9 @@ int main(int argc, char** argv) {
   idle_solids<3>();
   runaway<2>();
   runaway<3>();
+  verlet<2>();
+  verlet<3>();
+  brute_force_check<2>();
+  brute_force_check<3>();
   return session.result();
 }

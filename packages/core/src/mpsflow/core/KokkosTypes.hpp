@@ -17,6 +17,11 @@ using MemSpace = Device::memory_space;
 template <class T>
 using View = Kokkos::View<T, Device>;
 using RangePolicy = Kokkos::RangePolicy<ExecSpace>;
+/// For pair loops whose cost per particle varies widely (fluid against idle solids with empty lists, which
+/// the cell order puts in long runs): threads take chunks as they finish, not one fixed block each. Only for
+/// parallel_for, where every index writes its own result: reductions keep the static RangePolicy so that
+/// their sums are the same run after run.
+using BalancedPolicy = Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>;
 
 /// Index of a particle in the local particle set.
 using Index = int;

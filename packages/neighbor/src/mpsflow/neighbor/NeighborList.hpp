@@ -109,7 +109,7 @@ class NeighborSearch {
       }
     };
 
-    Kokkos::parallel_for("mpsflow::NeighborList::count", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+    Kokkos::parallel_for("mpsflow::NeighborList::count", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
       int count = 0;
       if (active(i)) for_each_neighbor(i, [&](int) { ++count; });
       offsets(i) = count;
@@ -124,7 +124,7 @@ class NeighborSearch {
     Kokkos::deep_copy(total, Kokkos::subview(offsets, n));
     list.neighbors = View<int*>("mpsflow::NeighborList::neighbors", total);
     auto neighbors = list.neighbors;
-    Kokkos::parallel_for("mpsflow::NeighborList::fill", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+    Kokkos::parallel_for("mpsflow::NeighborList::fill", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
       int pos = offsets(i);
       if (active(i)) for_each_neighbor(i, [&](int j) { neighbors(pos++) = j; });
     });
@@ -313,5 +313,53 @@ class NeighborSearch {
     gather(ps.id, perm);
   }
 };
+
+/// Checks a list against brute force (every pair, O(N^2): a test and debugging aid): for each of the first
+/// `rows` particles (the owned ones; a ghost's list misses neighbours beyond the halo), the listed neighbours
+/// must be distinct, j != i, and exactly the particles within radius. A solid particle with an empty list is an
+/// idle solid (NeighborSearch::build with skip_idle_solids) and passes when no fluid particle is within radius.
+/// Returns the number of rows that fail; *first_bad gets the lowest such row (or -1).
+template <int D>
+Index brute_force_mismatches(const ParticleSet<D>& ps, const NeighborList& nl, double radius, Index rows,
+                             Index* first_bad = nullptr) {
+  const Index n = ps.size();
+  const auto x = ps.x;
+  const auto kind = ps.kind;
+  const auto off = nl.offsets;
+  const auto nb = nl.neighbors;
+  const double r2max = radius * radius;
+  auto r2 = [=] KOKKOS_FUNCTION(int i, int j) {
+    double s = 0.0;
+    for (int k = 0; k < D; ++k) s += (x(j, k) - x(i, k)) * (x(j, k) - x(i, k));
+    return s;
+  };
+  Index bad = 0, first = -1;
+  Kokkos::parallel_reduce(
+      "mpsflow::NeighborList::brute_force_check", RangePolicy(0, rows),
+      KOKKOS_LAMBDA(const int i, Index& b, Index& f) {
+        const int len = off(i + 1) - off(i);
+        bool ok = true;
+        for (int a = off(i); a < off(i + 1) && ok; ++a) {
+          const int j = nb(a);
+          ok = j >= 0 && j < n && j != i && r2(i, j) < r2max;
+          for (int c = off(i); c < a && ok; ++c) ok = nb(c) != j;  // distinct
+        }
+        const bool idle = len == 0 && kind(i) != kind_id(Kind::Fluid);
+        int within = 0, fluid_within = 0;
+        for (int j = 0; j < n; ++j)
+          if (j != i && r2(i, j) < r2max) {
+            ++within;
+            fluid_within += kind(j) == kind_id(Kind::Fluid);
+          }
+        ok = ok && (idle ? fluid_within == 0 : within == len);  // listed ones all within and distinct: equal sets
+        if (!ok) {
+          ++b;
+          if (i < f) f = i;  // the Min reducer starts f at the largest Index
+        }
+      },
+      bad, Kokkos::Min<Index>(first));
+  if (first_bad) *first_bad = bad ? first : -1;
+  return bad;
+}
 
 }  // namespace mpsflow

@@ -115,8 +115,14 @@ RCP<const ParameterList> case_valid_parameters() {
   v->sublist("Scheme", false, "MPS operators").setParameters(*Scheme::getValidParameters());
   v->sublist("Time", false, "time stepping").setParameters(*time_valid_parameters());
   ParameterList& ns = v->sublist("Neighbor Search", false, "cell-grid neighbour search");
-  ns.set("Reorder Interval", 1, "reorder the particles by cell every this many steps (locality; the lists are "
-         "rebuilt every step whatever this is)", rcp(new Teuchos::EnhancedNumberValidator<int>(1, 1000000)));
+  ns.set("Reorder Interval", 1, "reorder the particles by cell every this many steps (locality; without a skin "
+         "the lists are rebuilt every step whatever this is; with one, particles are reordered at each list rebuild)",
+         rcp(new Teuchos::EnhancedNumberValidator<int>(1, 1000000)));
+  ns.set("Skin", 0.0,
+         "Verlet skin [d0]: 0 rebuilds the lists every step; s > 0 searches at re + s d0 and filters the exact lists "
+         "from those candidates until some particle has moved s d0 / 2 (exact either way)", range(0.0, 4.0));
+  ns.set("Verify Lists", false,
+         "check every step's lists against brute force (every pair: O(N^2), for tests and debugging only)");
   ns.set("Skip Idle Solids", true,
          "wall and dummy particles with no fluid in reach get no neighbour list (they take part in nothing)");
   v->sublist("Linear Solver", false, "the PPE solver").setParameters(*LinearSolver::getValidParameters());

@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "mpsflow/neighbor/NeighborList.hpp"
+#include "mpsflow/neighbor/VerletList.hpp"
 #include "mpsflow/operators/Operators.hpp"
 #include "mpsflow/pressure/LinearSolver.hpp"
 #include "mpsflow/pressure/PressurePoisson.hpp"
@@ -72,6 +73,8 @@ struct Simulation<D>::Impl {
   std::unique_ptr<Operators<D>> ops;
   std::unique_ptr<LinearSolver> linear_solver;
   NeighborSearch<D> search;
+  std::unique_ptr<VerletList<D>> verlet;  ///< lists with a skin (Neighbor Search/Skin > 0); null: rebuilt every step
+  bool verify_lists = false;
   ParticleSet<D> ps;
   std::vector<ProbeDefinition> probes;
 
@@ -113,13 +116,22 @@ struct Simulation<D>::Impl {
   PressureSystem last_system;
 
   void setup(RCP<const Teuchos::Comm<int>> comm);
-  /// Migration, repartition, reordering and ghosts at the current positions (ParallelDomain::distribute).
-  void distribute(bool reorder) {
-    domain->distribute(ps, search, scheme.max_radius(), reorder);
+  /// Migration, repartition, reordering and ghosts within `halo` at the current positions
+  /// (ParallelDomain::distribute).
+  void distribute(bool reorder, double halo) {
+    domain->distribute(ps, search, halo, reorder);
     const Index n = ps.size();
     if (grad.extent(0) != size_t(n)) grad = View<double* [D]>("mpsflow::Simulation::grad", n);
     if (rhs.extent(0) != size_t(n)) rhs = View<double*>("mpsflow::Simulation::rhs", n);
   }
+  /// The neighbour lists at the current positions, with the particles distributed for them. Without a skin:
+  /// distribute (reordering when `reorder`) and search. With one: while no particle anywhere has moved skin/2
+  /// since the last build, the particles stay where they are (no migration, no reordering, the same ghosts,
+  /// their motion refreshed) and the lists are filtered from the candidates; otherwise all of that is redone at
+  /// re + skin (ghosts too: a pair within re now was within re + skin at the build).
+  /// With `phase`, the distribution and the search are the step's regions "distribute" and "neighbor_search".
+  NeighborList neighbor_lists(bool reorder, PhaseRegions* phase = nullptr);
+  void verify(const NeighborList& nl) const;
   void refresh(const View<double*>& v) const { domain->refresh(ps, v); }
   void refresh_motion() { domain->refresh_motion(ps); }
   double choose_dt() const;
@@ -159,8 +171,12 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
   dt_min = time.get<double>("Minimum Time Step");
   end_time = time.get<double>("End Time");
   max_steps = time.get<int>("Maximum Steps");
-  reorder_interval = params->sublist("Neighbor Search").get<int>("Reorder Interval");
-  skip_idle_solids = params->sublist("Neighbor Search").get<bool>("Skip Idle Solids");
+  const ParameterList& neighbor = params->sublist("Neighbor Search");
+  reorder_interval = neighbor.get<int>("Reorder Interval");
+  skip_idle_solids = neighbor.get<bool>("Skip Idle Solids");
+  verify_lists = neighbor.get<bool>("Verify Lists");
+  if (neighbor.get<double>("Skin") > 0.0)
+    verlet = std::make_unique<VerletList<D>>(scheme.max_radius(), neighbor.get<double>("Skin") * scene.d0);
 
   const ParameterList& out = params->sublist("Output");
   out_dir = out.get<std::string>("Directory");
@@ -237,6 +253,45 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
 }
 
 template <int D>
+NeighborList Simulation<D>::Impl::neighbor_lists(bool reorder, PhaseRegions* phase) {
+  if (phase) phase->enter("mpsflow::step::distribute");
+  if (!verlet) {
+    distribute(reorder, scheme.max_radius());
+    if (phase) phase->enter("mpsflow::step::neighbor_search");
+    ++summary.list_builds;
+    return search.build(ps, scheme.max_radius(), skip_idle_solids);
+  }
+  int stale = verlet->stale(ps);
+  if (nranks > 1) stale = global_max(mpi, stale);
+  if (stale) {
+    distribute(true, verlet->search_radius());
+    if (phase) phase->enter("mpsflow::step::neighbor_search");
+    verlet->rebuild(ps, search, skip_idle_solids);
+    ++summary.list_builds;
+  } else {
+    refresh_motion();  // the ghosts' positions, for the filter below
+    ++summary.list_reuses;
+    if (phase) phase->enter("mpsflow::step::neighbor_search");
+  }
+  return verlet->filter(ps);
+}
+
+template <int D>
+void Simulation<D>::Impl::verify(const NeighborList& nl) const {
+  Index first = -1;
+  const Index bad = brute_force_mismatches<D>(ps, nl, scheme.max_radius(), ps.num_owned, &first);
+  std::string problem;
+  if (bad) {
+    auto hid = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.id);
+    problem = "Neighbor Search/Verify Lists: at step " + std::to_string(step + 1) + " the lists of " +
+              std::to_string(bad) + " particles differ from brute force (first: particle id " +
+              std::to_string(hid(first)) + ")";
+  }
+  problem = first_error(mpi, problem);
+  if (!problem.empty()) throw CollectiveError(problem);
+}
+
+template <int D>
 double Simulation<D>::Impl::choose_dt() const {
   if (!courant) return dt_fixed;
   const long long step_ = step;
@@ -280,9 +335,9 @@ void Simulation<D>::Impl::advance(double dt) {
   const bool viscous = scheme.viscosity;
   if (viscous) {
     phase.enter("mpsflow::step::viscosity");
-    distribute(true);  // the lists below are built at r^n: reorder for them whatever the interval
-    acc = View<double* [D]>("mpsflow::Simulation::acc", ps.size());  // sorted order
-    const NeighborList nl = search.build(ps, scheme.max_radius(), skip_idle_solids);
+    const NeighborList nl = neighbor_lists(true);  // at r^n: reorder for them whatever the interval
+    if (verify_lists) verify(nl);
+    acc = View<double* [D]>("mpsflow::Simulation::acc", ps.size());  // in the order of the lists
     timers.charge(Component::Neighbor);
     ops->add_viscous_acceleration(ps, nl, acc);
   }
@@ -302,11 +357,9 @@ void Simulation<D>::Impl::advance(double dt) {
   timers.charge(Component::Operators);
 
   // 2. particles to their ranks and ghosts at r*; neighbours, n*, free surface
-  phase.enter("mpsflow::step::distribute");
-  distribute(step % reorder_interval == 0);
+  const NeighborList nl = neighbor_lists(step % reorder_interval == 0, &phase);
   const Index n = ps.size();
-  phase.enter("mpsflow::step::neighbor_search");
-  const NeighborList nl = search.build(ps, scheme.max_radius(), skip_idle_solids);
+  if (verify_lists) verify(nl);
   timers.charge(Component::Neighbor);
   phase.enter("mpsflow::step::number_density");
   ops->number_density(ps, nl, ps.n);
@@ -442,11 +495,10 @@ void Simulation<D>::Impl::remove_escaped() {
     lo[k] = scene.tank_lo[k];
     hi[k] = scene.tank_lo[k] + scene.tank_size[k];
   }
-  ps.num_ghost = 0;  // the step is over: ghosts are rebuilt at the next one, and only owned particles leave
-  View<int*> drop("mpsflow::Simulation::escaped", ps.size());
+  View<int*> drop("mpsflow::Simulation::escaped", ps.num_owned);
   int count = 0;
   Kokkos::parallel_reduce(
-      "mpsflow::Simulation::escaped", RangePolicy(0, ps.size()),
+      "mpsflow::Simulation::escaped", RangePolicy(0, ps.num_owned),
       KOKKOS_LAMBDA(const int i, int& c) {
         if (kind(i) != kind_id(Kind::Fluid) || x(i, D - 1) <= hi[D - 1]) return;
         bool outside = false;
@@ -458,7 +510,9 @@ void Simulation<D>::Impl::remove_escaped() {
       },
       count);
   if (count == 0) return;
+  ps.num_ghost = 0;  // only owned particles leave; the ghosts are rebuilt at the next step
   escaped += NeighborSearch<D>::remove(ps, drop);  // this rank's; the summary sums over the ranks
+  if (verlet) verlet->invalidate();  // on several ranks the others' ghost copies go too: stale() is reduced
 }
 
 template <int D>
@@ -529,6 +583,9 @@ RunState Simulation<D>::Impl::state(double wall_now) const {
 template <int D>
 void Simulation<D>::Impl::write_checkpoint_of(const RunState& st) {
   output->flush();  // the logs hold every row up to this step before the checkpoint says it is done
+  // A run continued from this checkpoint builds its lists at its first step; so does this one, and the two
+  // stay bitwise equal (the lists' order, and so every sum's, is the same).
+  if (verlet) verlet->invalidate();
   const fs::path file = write_checkpoint<D>(out_dir, ps, st, mpi, checkpoints_kept);
   if (root) std::cout << "  checkpoint at step " << step << " (t = " << fmt(t, 6) << " s): " << file.string() << std::endl;
 }

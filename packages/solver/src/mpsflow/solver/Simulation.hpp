@@ -22,6 +22,8 @@ struct RunSummary {
   long long ppe_iterations = 0;
   int max_ppe_iterations = 0;
   double particle_steps_per_second = 0.0;
+  long long list_builds = 0;  ///< cell searches for neighbour lists (this run piece: a restart counts anew)
+  long long list_reuses = 0;  ///< lists filtered from earlier candidates (Neighbor Search/Skin > 0)
   std::string output_directory;
 };
 
