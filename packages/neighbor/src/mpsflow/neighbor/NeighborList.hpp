@@ -80,8 +80,9 @@ class NeighborSearch {
     const double r2max = radius * radius;
     auto offsets = list.offsets;
 
-    // Visit each particle j in the 3^D cells around i with |r_ij| < radius, j != i.
-    auto for_each_neighbor = [=] KOKKOS_FUNCTION(int i, auto&& f) {
+    // Visit each particle j != i in the 3^D cells around i: f(j, |r_ij| < radius). The callers use the flag
+    // without a branch: most candidates in the cells are not neighbours, and a branch on each mispredicts often.
+    auto for_each_candidate = [=] KOKKOS_FUNCTION(int i, auto&& f) {
       int ci[D];
       for (int k = 0; k < D; ++k) ci[k] = grid.axis_cell(x(i, k), k);
       int lo[D], hi[D];
@@ -101,7 +102,7 @@ class NeighborSearch {
             const double d = x(j, k) - x(i, k);
             r2 += d * d;
           }
-          if (r2 < r2max) f(j);
+          f(j, r2 < r2max);
         }
         int k = 0;
         while (k < D && ++c[k] > hi[k]) { c[k] = lo[k]; ++k; }
@@ -111,7 +112,7 @@ class NeighborSearch {
 
     Kokkos::parallel_for("mpsflow::NeighborList::count", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
       int count = 0;
-      if (active(i)) for_each_neighbor(i, [&](int) { ++count; });
+      if (active(i)) for_each_candidate(i, [&](int, bool within) { count += within; });
       offsets(i) = count;
     });
     Kokkos::parallel_scan("mpsflow::NeighborList::scan", RangePolicy(0, n + 1),
@@ -122,11 +123,17 @@ class NeighborSearch {
                           });
     int total = 0;
     Kokkos::deep_copy(total, Kokkos::subview(offsets, n));
-    list.neighbors = View<int*>("mpsflow::NeighborList::neighbors", total);
+    // Every entry is written below: no zero-fill (a memset of the whole list, and its page faults, each build).
+    list.neighbors = View<int*>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "mpsflow::NeighborList::neighbors"), total);
     auto neighbors = list.neighbors;
     Kokkos::parallel_for("mpsflow::NeighborList::fill", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
       int pos = offsets(i);
-      if (active(i)) for_each_neighbor(i, [&](int j) { neighbors(pos++) = j; });
+      const int end = offsets(i + 1);
+      // Write every candidate at pos, advance past the neighbours only (pos < end: never into the next row).
+      if (active(i)) for_each_candidate(i, [&](int j, bool within) {
+        if (pos < end) neighbors(pos) = j;
+        pos += within;
+      });
     });
     return list;
   }

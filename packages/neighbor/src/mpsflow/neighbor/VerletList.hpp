@@ -84,7 +84,7 @@ class VerletList {
       for (int k = 0; k < D; ++k) r2 += (x(j, k) - x(i, k)) * (x(j, k) - x(i, k));
       return r2 < r2max;
     };
-    Kokkos::parallel_for("mpsflow::VerletList::count", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+    Kokkos::parallel_for("mpsflow::VerletList::count", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
       int c = 0;
       for (int a = coff(i); a < coff(i + 1); ++a) c += within(i, cnb(a)) ? 1 : 0;
       off(i) = c;
@@ -97,10 +97,15 @@ class VerletList {
                           });
     // Candidates keep the cell search's order, so the filtered list is the one a search at radius would give
     // at the build's positions, less the pairs that have since parted.
-    Kokkos::parallel_for("mpsflow::VerletList::fill", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+    // Branch-free as in NeighborSearch::build: write each candidate, advance past the neighbours only.
+    Kokkos::parallel_for("mpsflow::VerletList::fill", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
       int pos = off(i);
-      for (int a = coff(i); a < coff(i + 1); ++a)
-        if (within(i, cnb(a))) nb(pos++) = cnb(a);
+      const int end = off(i + 1);
+      for (int a = coff(i); a < coff(i + 1); ++a) {
+        const int j = cnb(a);
+        if (pos < end) nb(pos) = j;
+        pos += within(i, j);
+      }
     });
     return list_;
   }
