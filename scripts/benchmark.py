@@ -116,6 +116,62 @@ def pareto(points):
     return front
 
 
+def plot(rows, path):
+    """Wall time against error, one panel per case. Colour: scheme; marker: preset; filled: the tightest
+    tolerance of the matrix, hollow: looser; size: d0 (larger = finer). The Pareto front is a dashed line through
+    ringed points, numbered, and the numbers are keyed below the panel (so that no label overlaps a point or another
+    label); every other point is named by its style alone (legend)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    cases = sorted(set(r["case"] for r in rows))
+    schemes = sorted(set(r["scheme"] for r in rows))
+    presets = sorted(set(r["preset"] for r in rows))
+    colours = dict(zip(schemes, ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple"]))
+    markers = dict(zip(presets, ["o", "s", "^", "D", "v"]))
+    tightest = min(float(r["tolerance"]) for r in rows)
+    fig, axes = plt.subplots(1, len(cases), figsize=(6.5 * len(cases), 6.2), squeeze=False)
+    for ax, case in zip(axes[0], cases):
+        sel = [r for r in rows if r["case"] == case and r["status"] == "completed" and r["error"] == r["error"]]
+        d0s = sorted(set(float(r["d0"]) for r in sel), reverse=True)
+        size = {d: 25 + 50 * k for k, d in enumerate(d0s)}
+        for r in sel:
+            c = colours[r["scheme"]]
+            filled = float(r["tolerance"]) == tightest
+            ax.scatter(float(r["wall_seconds"]), float(r["error"]), s=size[float(r["d0"])], marker=markers[r["preset"]],
+                       facecolors=c if filled else "none", edgecolors=c, linewidths=1.2, alpha=0.8)
+        pts = [(float(r["wall_seconds"]), float(r["error"])) for r in sel]
+        on_front = sorted(pareto(pts), key=lambda i: pts[i][0])
+        if on_front:
+            ax.plot([pts[i][0] for i in on_front], [pts[i][1] for i in on_front], "k--", lw=1, zorder=0)
+            ax.scatter([pts[i][0] for i in on_front], [pts[i][1] for i in on_front], s=160, facecolors="none",
+                       edgecolors="k", linewidths=0.8)
+            keys = []
+            for k, i in enumerate(on_front):
+                r = sel[i]
+                ax.annotate(str(k + 1), pts[i], xytext=(7, 7 if k % 2 == 0 else -12), textcoords="offset points",
+                            fontsize=8, weight="bold")
+                keys.append("%d: %s d0=%g %s tol %g" % (k + 1, r["scheme"], float(r["d0"]), r["preset"],
+                                                        float(r["tolerance"])))
+            ax.text(0.0, -0.14, "Pareto front (ringed):\n" + "\n".join(keys), transform=ax.transAxes, ha="left", va="top",
+                    fontsize=7, family="monospace")  # below the panel: it hides no point
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time [s]")
+        ax.set_ylabel("error")
+        ax.set_title("%s (%d runs; ringed: Pareto front)" % (case, len(sel)))
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    handles = [Line2D([], [], color=colours[s], marker="o", ls="", label=s) for s in schemes]
+    handles += [Line2D([], [], color="0.3", marker=markers[p], ls="", mfc="none", label=p) for p in presets]
+    handles += [Line2D([], [], color="0.3", marker="o", ls="", label="tol %g (filled)" % tightest),
+                Line2D([], [], color="0.3", marker="o", ls="", mfc="none", label="looser tol (hollow)")]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=7, frameon=False,
+               title="marker size: d0 (larger = finer)", title_fontsize=7)
+    fig.tight_layout(rect=(0, 0.14, 1, 1))
+    fig.savefig(path, dpi=130)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("out")
@@ -128,8 +184,15 @@ def main():
     ap.add_argument("--presets-dambreak", default=None, help="presets for the dam break (default: --presets)")
     ap.add_argument("--tolerances", default="1e-4,1e-6,1e-8")
     ap.add_argument("--mpsflow", default=os.path.join(ROOT, "build/apps/mpsflow"))
+    ap.add_argument("--plot-only", action="store_true", help="redraw OUT/benchmark.png from OUT/benchmark.csv")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
+    if args.plot_only:
+        with open(os.path.join(args.out, "benchmark.csv")) as f:
+            rows = [dict(r, error=float(r["error"]) if r["error"] else float("nan")) for r in csv.DictReader(f)]
+        plot(rows, os.path.join(args.out, "benchmark.png"))
+        print("wrote", os.path.join(args.out, "benchmark.png"))
+        return 0
     rows = []
     for case in args.cases.split(","):
         d0s = args.d0 or (args.d0_hydrostatic if case == "hydrostatic" else args.d0_dambreak)
@@ -157,28 +220,7 @@ def main():
     for r in rows:
         print("%-55s error against %s: %s" % (r["name"], r["finest_run"] or "(no completed run)",
                                               "%.4f" % r["error_vs_finest"] if r["error_vs_finest"] != "" else "-"))
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    cases = sorted(set(r["case"] for r in rows))
-    fig, axes = plt.subplots(1, len(cases), figsize=(6 * len(cases), 4.5), squeeze=False)
-    for ax, case in zip(axes[0], cases):
-        sel = [r for r in rows if r["case"] == case and r["status"] == "completed" and r["error"] == r["error"]]
-        pts = [(r["wall_seconds"], r["error"]) for r in sel]
-        for r in sel:
-            ax.scatter(r["wall_seconds"], r["error"], s=20, alpha=0.7)
-            ax.annotate("%s d0=%g %s %g" % (r["scheme"], r["d0"], r["preset"], r["tolerance"]),
-                        (r["wall_seconds"], r["error"]), fontsize=5)
-        front = sorted((pts[i] for i in pareto(pts)), key=lambda p: p[0])
-        if front:
-            ax.plot([p[0] for p in front], [p[1] for p in front], "k--", lw=1, label="Pareto front")
-        ax.set_xscale("log")
-        ax.set_xlabel("wall time [s]")
-        ax.set_ylabel("error")
-        ax.set_title(case)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "benchmark.png"), dpi=120)
+    plot(rows, os.path.join(args.out, "benchmark.png"))
     print("wrote", os.path.join(args.out, "benchmark.csv"), "and benchmark.png")
     return 0
 

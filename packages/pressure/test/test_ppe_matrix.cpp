@@ -207,6 +207,65 @@ void dirichlet_values() {
   test::check(excluded_ok, what + ": excluded particles stay at 0");
 }
 
+/// The neighbour-count free-surface rule (Scheme/Free Surface Neighbor Ratio): a droplet of two fluid particles
+/// 0.5 d0 apart, the nearer 0.7 d0 from the wall above the water line. Their close pair and the wall raise n* above
+/// beta n0 (2D), so the number-density rule alone makes one a PPE unknown (the 2D dam break's blow-up: a droplet at
+/// the far wall took p = 5e5 Pa and 400 m/s); with the count rule (b = 0.8) both are Dirichlet, and no other
+/// particle of the tank changes its role (the wall and dummy layers fill the support of the fluid beside them).
+template <int D>
+void neighbor_count_rule() {
+  const std::string what = std::to_string(D) + "D neighbour-count rule";
+  const SceneDescription s = small_tank<D>(false);
+  Scheme sch;
+  sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
+  HostParticles h = build_particles(s, D, sch.max_radius());
+  // The far wall's particle layer (wall particles are the one solid layer next to the fluid; dummies beyond),
+  // above the water (top 0.4), at the tank's middle in y (3D).
+  double xwall = -1e9;
+  for (size_t i = 0; i < h.size(); ++i)
+    if (h.kind[i] == kind_id(Kind::Wall)) xwall = std::max(xwall, h.x[3 * i]);
+  const double z = 0.45, yc = D == 3 ? 0.3 - 0.05 : 0.0;
+  for (double dx : {0.7, 1.2}) {
+    h.x.insert(h.x.end(), {xwall - dx * s.d0, D == 3 ? yc : z, D == 3 ? z : 0.0});
+    h.kind.push_back(kind_id(Kind::Fluid));
+  }
+  ParticleSet<D> ps = to_particle_set<D>(h);
+  Operators<D> ops(sch, s.d0);
+  NeighborSearch<D> search;
+  const NeighborList nl = search.build(ps, sch.max_radius());
+  ops.number_density(ps, nl, ps.n);
+  View<int*> count("count", ps.size());
+  ops.neighbor_count(ps, nl, count);
+  const auto& c = ops.constants();
+  const double threshold = 0.97 * c.n0_number_density;
+  auto by_n = Kokkos::create_mirror_view_and_copy(
+      Kokkos::HostSpace(), PressurePoisson<D>::classify(ps, ps.n, threshold, false));
+  auto by_both = Kokkos::create_mirror_view_and_copy(
+      Kokkos::HostSpace(), PressurePoisson<D>::classify(ps, ps.n, threshold, false, count, 0.8 * c.count0_number_density));
+  auto hn = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.n);
+  auto hc = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), count);
+  const int a = ps.size() - 2, b = ps.size() - 1;
+  std::cout << "  " << what << ": N0 = " << c.count0_number_density << ", n0 = " << c.n0_number_density
+            << "; droplet n* = " << hn(a) << ", " << hn(b) << ", counts " << hc(a) << ", " << hc(b) << "\n";
+  const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
+  // In 2D the close pair and the wall raise the nearer particle's n* above beta n0 (as in the dam break); a 3D
+  // wall's half support is thinner relative to n0, so there the rule is checked for its effect only.
+  if (D == 2)
+    test::check(by_n(a) == U || by_n(b) == U, what + ": by n* alone the droplet pressed on the wall has an unknown");
+  test::check(by_both(a) == B && by_both(b) == B, what + ": with the count rule both droplet particles are Dirichlet");
+  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+  int changed = 0, unknowns = 0;
+  for (int i = 0; i < a; ++i) {
+    double r2 = 0.0;
+    for (int k = 0; k < D; ++k) r2 += (hx(i, k) - hx(a, k)) * (hx(i, k) - hx(a, k));
+    if (r2 < 4.0 * sch.re_number_density * sch.re_number_density) continue;  // the droplet's own neighbourhood
+    changed += by_n(i) != by_both(i);
+    unknowns += by_n(i) == U;
+  }
+  test::check(changed == 0 && unknowns > 0, what + ": no other particle changes its role (" +
+                                                std::to_string(unknowns) + " unknowns, walls beside them included)");
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   for (bool walls : {true, false})
@@ -218,5 +277,7 @@ int main(int argc, char** argv) {
     }
   dirichlet_values<2>();
   dirichlet_values<3>();
+  neighbor_count_rule<2>();
+  neighbor_count_rule<3>();
   return session.result();
 }

@@ -40,4 +40,25 @@ LatticeReference lattice_reference(double d0, double re) {
   return {n0, l / n0};
 }
 
+/// The number of lattice points (spacing d0) within re of a point of the lattice, the point itself excluded:
+/// N0 of the neighbour-count free-surface rule.
+template <int D>
+int lattice_count(double d0, double re) {
+  const int m = int(std::ceil(re / d0)) + 1;
+  int count = 0;
+  int idx[3] = {0, 0, 0};
+  const int total = [&] { int t = 1; for (int k = 0; k < D; ++k) t *= (2 * m + 1); return t; }();
+  for (int c = 0; c < total; ++c) {
+    int rem = c;
+    double r2 = 0.0;
+    for (int k = 0; k < D; ++k) {
+      idx[k] = rem % (2 * m + 1) - m;
+      rem /= (2 * m + 1);
+      r2 += double(idx[k]) * idx[k] * d0 * d0;
+    }
+    count += r2 > 0.0 && r2 < re * re;
+  }
+  return count;
+}
+
 }  // namespace mpsflow

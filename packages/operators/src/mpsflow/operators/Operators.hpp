@@ -37,6 +37,7 @@ struct LaplacianCoefficient {
 /// Reference values of each operator's kernel on the initial lattice.
 struct OperatorConstants {
   double n0_number_density = 0, n0_gradient = 0, n0_laplacian = 0, lambda0_laplacian = 0, n0_source = 0;
+  int count0_number_density = 0;  ///< N0: neighbours within the number-density radius on the full lattice
 };
 
 /// Solves M g = b in place (g <- M^-1 b) for the symmetric D x D moment matrix M of the gradient correction,
@@ -87,6 +88,7 @@ class Operators {
  public:
   Operators(const Scheme& scheme, double d0) : scheme_(scheme), d0_(d0) {
     c_.n0_number_density = lattice_reference<D>(d0, scheme.re_number_density).n0;
+    c_.count0_number_density = lattice_count<D>(d0, scheme.re_number_density);
     c_.n0_gradient = lattice_reference<D>(d0, scheme.re_gradient).n0;
     const auto lap = lattice_reference<D>(d0, scheme.re_laplacian);
     c_.n0_laplacian = lap.n0;
@@ -118,6 +120,22 @@ class Operators {
         s += kernel_w(Kokkos::Experimental::sqrt(dot(difference<D>(x, i, j), difference<D>(x, i, j))), re);
       }
       n(i) = s;
+    });
+  }
+
+  /// N_i: the neighbours within the number-density radius, all kinds.
+  void neighbor_count(const ParticleSet<D>& ps, const NeighborList& nl, View<int*> count) const {
+    const auto x = ps.x;
+    const auto off = nl.offsets;
+    const auto nb = nl.neighbors;
+    const double re2 = scheme_.re_number_density * scheme_.re_number_density;
+    Kokkos::parallel_for("mpsflow::Operators::neighbor_count", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
+      int c = 0;
+      for (int a = off(i); a < off(i + 1); ++a) {
+        const Vec<D> r = difference<D>(x, i, nb(a));
+        c += dot(r, r) < re2;
+      }
+      count(i) = c;
     });
   }
 

@@ -81,6 +81,11 @@ RCP<const ParameterList> Scheme::getValidParameters() {
                                   Teuchos::tuple<std::string>("(rho/dt^2)(n*-n0)/n0", "higher order: (rho/(n0 dt)) Dn/Dt"),
                                   Teuchos::tuple(SourceModel::Standard, SourceModel::HS), "Source"));
   valid->set("Free Surface Beta", 0.97, "a particle with n* < beta n0 is on the free surface (p = 0)", range(0.5, 1.0));
+  valid->set("Free Surface Neighbor Ratio", 0.0,
+             "0: off; b > 0: a particle with fewer than b N0 neighbours (all kinds within the number-density radius; "
+             "N0 the full lattice's count) is on the free surface too, whatever its n* (Tanaka & Masunaga 2010): a "
+             "droplet or a thin jet pressed against a wall, whose close pairs raise n* above beta n0 (doc/theory.md)",
+             range(0.0, 1.0));
   valid->set("Free Surface Pressure", "zero",
              "Dirichlet value of a free-surface particle: zero at its centre (the paper), or hydrostatic: "
              "rho (d0/2) max(0, -g . n), n the outward normal from the number-density kernel, the pressure at the "
@@ -165,6 +170,7 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.gc_max_condition = list.get<double>("Gradient Correction Max Condition");
   s.gc_surface_only = list.get<std::string>("Gradient Correction Scope") == "surface";
   s.beta = list.get<double>("Free Surface Beta");
+  s.neighbor_beta = list.get<double>("Free Surface Neighbor Ratio");
   s.surface_pressure_hydrostatic = list.get<std::string>("Free Surface Pressure") == "hydrostatic";
   s.density_relaxation = list.get<double>("Density Relaxation");
   s.ecs = list.get<bool>("Error Compensating Source");

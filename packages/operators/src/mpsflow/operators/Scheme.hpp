@@ -23,6 +23,9 @@ struct Scheme {
   double gc_max_condition = 20.0;
   bool gc_surface_only = false;         ///< GC on free-surface particles (n* < beta n0) only       ///< GC falls back to the uncorrected sum where cond(C_i^-1) exceeds this
   double beta = 0.97;            ///< free surface: n* < beta n0
+  /// free surface also where the neighbour count (all kinds, within re of n) is below this times the lattice's
+  /// (0: off); catches a droplet pressed against a wall, whose n* the close pairs raise above beta n0
+  double neighbor_beta = 0.0;
   /// Dirichlet value of a free-surface particle: 0 at its centre (the paper), or the hydrostatic pressure half a
   /// spacing below the surface, rho (d0/2) max(0, -g . n) with n the outward normal (doc/theory.md)
   bool surface_pressure_hydrostatic = false;

@@ -42,15 +42,19 @@ class PressurePoisson {
  public:
   /// Free-surface rule: fluid (and, when walls_in_ppe, wall) particles with n* < threshold are Dirichlet;
   /// dummies, and walls otherwise, are excluded.
+  /// With `count` (neighbour counts, not empty), a particle with count < count_threshold is Dirichlet too.
   static View<int*> classify(const ParticleSet<D>& ps, const View<double*>& n_star, double threshold,
-                             bool walls_in_ppe = true) {
+                             bool walls_in_ppe = true, const View<int*>& count = View<int*>(),
+                             double count_threshold = 0.0) {
     View<int*> role("mpsflow::PPE::role", ps.size());
     const auto kind = ps.kind;
+    const bool by_count = count.extent(0) > 0;
     Kokkos::parallel_for("mpsflow::PPE::classify", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       if (kind(i) == kind_id(Kind::Dummy) || (!walls_in_ppe && kind(i) == kind_id(Kind::Wall)))
         role(i) = role_id(PressureRole::Excluded);
       else
-        role(i) = n_star(i) < threshold ? role_id(PressureRole::Dirichlet) : role_id(PressureRole::Unknown);
+        role(i) = n_star(i) < threshold || (by_count && count(i) < count_threshold) ? role_id(PressureRole::Dirichlet)
+                                                                                   : role_id(PressureRole::Unknown);
     });
     return role;
   }

@@ -365,8 +365,15 @@ void Simulation<D>::Impl::advance(double dt) {
   ops->number_density(ps, nl, ps.n);
   refresh(ps.n);  // a ghost's own neighbours reach beyond the halo: its owner's value
   const auto& c = ops->constants();
-  View<int*> role =  // a ghost's role from its owner's n*: its owner's role
-      PressurePoisson<D>::classify(ps, ps.n, scheme.beta * c.n0_number_density, scheme.walls_in_ppe);
+  View<int*> count;  // Free Surface Neighbor Ratio: the neighbour counts (a ghost's from its owner)
+  if (scheme.neighbor_beta > 0.0) {
+    count = View<int*>("mpsflow::Simulation::neighbor_count", n);
+    ops->neighbor_count(ps, nl, count);
+    domain->refresh(ps, count);
+  }
+  View<int*> role =  // a ghost's role from its owner's n* (and count): its owner's role
+      PressurePoisson<D>::classify(ps, ps.n, scheme.beta * c.n0_number_density, scheme.walls_in_ppe, count,
+                                   scheme.neighbor_beta * c.count0_number_density);
 
   // 3. source: b = -s with A = -L
   phase.enter("mpsflow::step::source");
