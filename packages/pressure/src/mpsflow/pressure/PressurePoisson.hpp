@@ -34,6 +34,7 @@ struct PressureSystem {
   int num_dirichlet = 0;
   int pinned_clusters = 0;       ///< clusters with no Dirichlet particle, each pinned at one particle
   int cluster_rounds = 0;        ///< rounds of the cluster search's cross-rank merge (1 on one rank)
+  int cluster_sweeps = 0;        ///< label-propagation sweeps of the cluster search (this rank's)
   View<double*> dirichlet_value;  ///< per particle, p of a Dirichlet particle; empty: every Dirichlet p is 0
 };
 
@@ -179,11 +180,13 @@ class PressurePoisson {
   template <class Refresh>
   static int pin_isolated_clusters_across_ranks(const ParticleSet<D>& ps, const NeighborList& nl,
                                                 const LaplacianCoefficient& a_of, View<int*> role, MPI_Comm comm,
-                                                const Refresh& refresh, int* rounds_out = nullptr) {
+                                                const Refresh& refresh, int* rounds_out = nullptr,
+                                                int* sweeps_out = nullptr) {
     const Index n = ps.size(), owned = ps.num_owned;
     View<int*> cluster("mpsflow::PPE::local_cluster", n);
     View<int*> touches("mpsflow::PPE::touches_dirichlet", n);
-    label_clusters(ps, nl, a_of, role, cluster, touches);
+    const int sweeps = label_clusters(ps, nl, a_of, role, cluster, touches);
+    if (sweeps_out) *sweeps_out = sweeps;
     const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
     const double none = 1e300;
     // Per local cluster, at its representative (its lowest local index): lowest global id, any touch.

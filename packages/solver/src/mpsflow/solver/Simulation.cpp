@@ -402,12 +402,12 @@ void Simulation<D>::Impl::advance(double dt) {
   // 4. PPE
   phase.enter("mpsflow::step::ppe_pinning");
   const LaplacianCoefficient a_of = ops->laplacian_coefficient();
-  int rounds = 0;
+  int rounds = 0, sweeps = 0;
   View<double*> row_gid;
   long long row_offset = 0;
   // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
   const int pinned = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
-      ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds);
+      ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds, &sweeps);
   timers.charge(Component::Pinning);
   if (nranks > 1) {
     domain->refresh(ps, role);  // the pinned particle's ghosts are Dirichlet too
@@ -425,6 +425,7 @@ void Simulation<D>::Impl::advance(double dt) {
       PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value);
   sys.pinned_clusters = pinned;
   sys.cluster_rounds = rounds;
+  sys.cluster_sweeps = sweeps;
   timers.charge(Component::Assembly);
   phase.enter("mpsflow::step::ppe_solve");  // Tpetra matrix, Ifpack2 set-up, Belos iterations
   last_solve = linear_solver->solve(sys.A, sys.b, sys.x);
