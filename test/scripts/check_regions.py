@@ -24,10 +24,14 @@ def main():
                         "--set", "Output/Directory=" + os.path.join(out, "run")], env=env, capture_output=True, text=True)
     print(p.stdout.splitlines()[-1] if p.stdout else p.stderr)
     rows = {}
+    allocs = {}
     footer = ""
     for line in open(report):
         if line.startswith("# still open"):
             footer = line.strip()
+        elif line.startswith("# allocations,"):
+            path, count, nbytes = line.strip()[len("# allocations,"):].rsplit(",", 2)
+            allocs[path] = (int(count), int(nbytes))
         elif not line.startswith("#"):
             path, calls, seconds = line.rsplit(",", 2)
             rows[path] = (int(calls), float(seconds))
@@ -45,6 +49,12 @@ def main():
         good = calls == STEPS
         ok = ok and good
         print(("ok   " if good else "FAIL ") + "%s: %d calls" % (top, calls))
+    # The allocation counter (informational: the step's hot path still allocates; doc/performance.md).
+    in_step = {k: v for k, v in allocs.items() if k.startswith("mpsflow::step")}
+    for path, (count, nbytes) in sorted(in_step.items(), key=lambda r: -r[1][0]):
+        print("  allocations %-55s %7.1f a step, %8.2f MB a step" % (path, count / STEPS, nbytes / STEPS / 1e6))
+    print("  allocations in the step: %.1f a step, %.2f MB a step" % (
+        sum(c for c, _ in in_step.values()) / STEPS, sum(b for _, b in in_step.values()) / STEPS / 1e6))
     balanced = footer == "# still open at finalize: 0, pops without a push: 0"
     ok = ok and balanced
     print(("ok   " if balanced else "FAIL ") + footer.lstrip("# "))

@@ -5,6 +5,9 @@
 /// --kokkos-tools-library=...; the ctest kokkos_profiling_regions uses it to check that every phase of the
 /// step is a region and that pushes and pops balance. Kokkos Tools' own space-time stack reads the same
 /// regions (doc/performance.md, "Profiling").
+/// It also counts the Kokkos allocations (views) made inside each region, by the innermost open region's path,
+/// with their bytes: lines "# allocations,PATH,COUNT,BYTES" of the report (allocations outside any region
+/// under "(none)"). This is the per-step allocation counter of the step's hot path, without a debug build.
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -22,8 +25,13 @@ struct Total {
   long long calls = 0;
   double seconds = 0.0;
 };
+struct Allocations {
+  long long count = 0;
+  unsigned long long bytes = 0;
+};
 std::vector<Open> stack;
 std::map<std::string, Total> totals;
+std::map<std::string, Allocations> allocations;
 long long unbalanced = 0;
 }  // namespace
 
@@ -46,12 +54,24 @@ void kokkosp_pop_profile_region() {
   stack.pop_back();
 }
 
+struct SpaceHandle {
+  char name[64];
+};
+void kokkosp_allocate_data(SpaceHandle, const char*, const void*, uint64_t size) {
+  Allocations& a = allocations[stack.empty() ? std::string("(none)") : stack.back().path];
+  ++a.count;
+  a.bytes += size;
+}
+void kokkosp_deallocate_data(SpaceHandle, const char*, const void*, uint64_t) {}
+
 void kokkosp_finalize_library() {
   const char* file = std::getenv("MPSFLOW_REGION_REPORT");
   FILE* out = file ? std::fopen(file, "w") : stderr;
   if (!out) out = stderr;
   std::fprintf(out, "# region path, calls, seconds\n");
   for (const auto& [path, t] : totals) std::fprintf(out, "%s,%lld,%.6f\n", path.c_str(), t.calls, t.seconds);
+  for (const auto& [path, a] : allocations)
+    std::fprintf(out, "# allocations,%s,%lld,%llu\n", path.c_str(), a.count, a.bytes);
   std::fprintf(out, "# still open at finalize: %zu, pops without a push: %lld\n", stack.size(), unbalanced);
   if (out != stderr) std::fclose(out);
 }
