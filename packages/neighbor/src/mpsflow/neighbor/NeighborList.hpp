@@ -53,7 +53,7 @@ class NeighborSearch {
     const Index n = ps.size();
     make_grid(ps, radius);
     compute_cells(ps);
-    View<int*> perm("mpsflow::NeighborSearch::perm", n);
+    View<int*> perm = uninitialized_view<int*>("mpsflow::NeighborSearch::perm", n);  // bucket fills every slot
     bucket(n, perm);
     permute(ps, perm);
     compute_cells(ps);
@@ -67,13 +67,13 @@ class NeighborSearch {
     const Index n = ps.size();
     make_grid(ps, radius);
     compute_cells(ps);
-    View<int*> sorted("mpsflow::NeighborSearch::sorted", n);
+    View<int*> sorted = uninitialized_view<int*>("mpsflow::NeighborSearch::sorted", n);  // bucket fills every slot
     bucket(n, sorted);  // sorted(k): particle in slot k; cells contiguous via cell_start_
     const View<int*> active = active_particles(ps, skip_idle_solids);
 
     NeighborList list;
     list.radius = radius;
-    list.offsets = View<int*>("mpsflow::NeighborList::offsets", n + 1);
+    list.offsets = uninitialized_view<int*>("mpsflow::NeighborList::offsets", n + 1);  // count, then the scan
     const auto x = ps.x;
     const auto grid = grid_;
     const auto cell_start = cell_start_;
@@ -156,7 +156,7 @@ class NeighborSearch {
   /// 1 for particles that need a list: all, or (skip_idle_solids) fluid and solids with fluid in their cells.
   View<int*> active_particles(const ParticleSet<D>& ps, bool skip_idle_solids) const {
     const Index n = ps.size();
-    View<int*> active("mpsflow::NeighborSearch::active", n);
+    View<int*> active = uninitialized_view<int*>("mpsflow::NeighborSearch::active", n);  // both branches write all
     if (!skip_idle_solids) {
       Kokkos::deep_copy(active, 1);
       return active;
@@ -299,7 +299,7 @@ class NeighborSearch {
 
   template <class V, class P>
   static void gather(V& view, const P& perm) {
-    V out(view.label(), perm.extent(0));
+    V out(Kokkos::view_alloc(Kokkos::WithoutInitializing, view.label()), perm.extent(0));  // every row written
     Kokkos::parallel_for("mpsflow::NeighborSearch::permute", RangePolicy(0, perm.extent(0)), KOKKOS_LAMBDA(const int i) {
       if constexpr (V::rank == 1) {
         out(i) = view(perm(i));

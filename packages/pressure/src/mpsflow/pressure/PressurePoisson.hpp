@@ -72,7 +72,8 @@ class PressurePoisson {
     const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
     // One pass over the pairs: each unknown's coupled unknown neighbours (a(r) > 0) into a compact list, and
     // whether it touches a Dirichlet particle. The sweeps then read only that list: no distance, no role test.
-    View<int*> count("mpsflow::PPE::cluster_count", n + 1);
+    // Without the zero-fill: every entry that is read is written first (count(n) is never read).
+    View<int*> count = uninitialized_view<int*>("mpsflow::PPE::cluster_count", n + 1);
     Kokkos::parallel_for("mpsflow::PPE::cluster_init", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       label(i) = role(i) == U ? i : -1;
       int t = 0, c = 0;
@@ -88,7 +89,7 @@ class PressurePoisson {
       touches(i) = t;
       count(i) = c;
     });
-    View<int*> start("mpsflow::PPE::cluster_start", n + 1);
+    View<int*> start = uninitialized_view<int*>("mpsflow::PPE::cluster_start", n + 1);
     Kokkos::parallel_scan("mpsflow::PPE::cluster_scan", RangePolicy(0, n + 1),
                           KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
                             const int v = i < n ? count(i) : 0;
@@ -97,7 +98,7 @@ class PressurePoisson {
                           });
     int total = 0;
     Kokkos::deep_copy(total, Kokkos::subview(start, n));
-    View<int*> coupled("mpsflow::PPE::cluster_coupled", total);
+    View<int*> coupled = uninitialized_view<int*>("mpsflow::PPE::cluster_coupled", total);
     Kokkos::parallel_for("mpsflow::PPE::cluster_fill", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       if (role(i) != U) return;
       int s = start(i);
@@ -183,14 +184,14 @@ class PressurePoisson {
                                                 const Refresh& refresh, int* rounds_out = nullptr,
                                                 int* sweeps_out = nullptr) {
     const Index n = ps.size(), owned = ps.num_owned;
-    View<int*> cluster("mpsflow::PPE::local_cluster", n);
-    View<int*> touches("mpsflow::PPE::touches_dirichlet", n);
+    View<int*> cluster = uninitialized_view<int*>("mpsflow::PPE::local_cluster", n);  // label_clusters writes all
+    View<int*> touches = uninitialized_view<int*>("mpsflow::PPE::touches_dirichlet", n);
     const int sweeps = label_clusters(ps, nl, a_of, role, cluster, touches);
     if (sweeps_out) *sweeps_out = sweeps;
     const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
     const double none = 1e300;
     // Per local cluster, at its representative (its lowest local index): lowest global id, any touch.
-    View<double*> cl("mpsflow::PPE::cluster_lowest_id", n);
+    View<double*> cl = uninitialized_view<double*>("mpsflow::PPE::cluster_lowest_id", n);  // filled below
     View<double*> ct("mpsflow::PPE::cluster_touch", n);
     Kokkos::deep_copy(cl, none);
     const auto id = ps.id;
@@ -200,8 +201,9 @@ class PressurePoisson {
       // A ghost's list misses its neighbours beyond the halo, but a touch it sees is real.
       if (touches(i)) Kokkos::atomic_fetch_max(&ct(cluster(i)), 1.0);
     });
-    View<double*> pl("mpsflow::PPE::lent_id", n);
-    View<double*> pt("mpsflow::PPE::lent_touch", n);
+    // Lent values: the owned entries from cluster_lend, the ghosts' from refresh; nothing else is read.
+    View<double*> pl = uninitialized_view<double*>("mpsflow::PPE::lent_id", n);
+    View<double*> pt = uninitialized_view<double*>("mpsflow::PPE::lent_touch", n);
     int rounds = 0;
     for (;;) {
       ++rounds;
@@ -261,7 +263,8 @@ class PressurePoisson {
     const Index n = ps.size();
     const Index owned = ps.num_owned;
     const int U = role_id(PressureRole::Unknown), X = role_id(PressureRole::Excluded);
-    sys.row_of_particle = View<int*>("mpsflow::PPE::row_of_particle", n);
+    // Work arrays below are allocated without their zero-fill: each kernel that follows writes every entry.
+    sys.row_of_particle = uninitialized_view<int*>("mpsflow::PPE::row_of_particle", n);
     auto row_of = sys.row_of_particle;
     int num_rows = 0, num_dirichlet = 0;
     // Owned unknowns number 0..m-1 (rows); ghost unknowns m, m+1, ... (columns only). row_of is the local
@@ -300,7 +303,7 @@ class PressurePoisson {
                             num_dirichlet);
     sys.num_unknowns = num_rows;
     sys.num_dirichlet = num_dirichlet;
-    sys.particle_of_row = View<int*>("mpsflow::PPE::particle_of_row", num_rows);
+    sys.particle_of_row = uninitialized_view<int*>("mpsflow::PPE::particle_of_row", num_rows);
     auto particle_of = sys.particle_of_row;
     Kokkos::parallel_for("mpsflow::PPE::invert_numbering", RangePolicy(0, owned), KOKKOS_LAMBDA(const int i) {
       if (row_of(i) >= 0) particle_of(row_of(i)) = i;
@@ -309,7 +312,7 @@ class PressurePoisson {
     const auto x = ps.x;
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
-    View<size_t*> row_ptr("mpsflow::PPE::row_ptr", num_rows + 1);
+    View<size_t*> row_ptr = uninitialized_view<size_t*>("mpsflow::PPE::row_ptr", num_rows + 1);
     Kokkos::parallel_for("mpsflow::PPE::count", RangePolicy(0, num_rows), KOKKOS_LAMBDA(const int r) {
       const int i = particle_of(r);
       size_t c = 1;
@@ -328,10 +331,10 @@ class PressurePoisson {
                           });
     size_t nnz = 0;
     Kokkos::deep_copy(nnz, Kokkos::subview(row_ptr, num_rows));
-    View<LocalOrdinal*> col("mpsflow::PPE::col_ind", nnz);
-    View<double*> val("mpsflow::PPE::values", nnz);
-    sys.b = View<double*>("mpsflow::PPE::b", num_rows);
-    sys.x = View<double*>("mpsflow::PPE::x", num_rows);
+    View<LocalOrdinal*> col = uninitialized_view<LocalOrdinal*>("mpsflow::PPE::col_ind", nnz);
+    View<double*> val = uninitialized_view<double*>("mpsflow::PPE::values", nnz);
+    sys.b = uninitialized_view<double*>("mpsflow::PPE::b", num_rows);
+    sys.x = uninitialized_view<double*>("mpsflow::PPE::x", num_rows);
     auto b = sys.b;
     auto x0 = sys.x;
     const auto p = ps.p;
