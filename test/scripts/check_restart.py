@@ -20,7 +20,10 @@ import h5py
 import numpy as np
 
 TIMING = {"t_neighbor", "t_operators", "t_assembly", "t_preconditioner", "t_solve", "t_output", "t_pinning", "t_matrix",
-          "t_step"}
+          "t_step",
+          # the cluster search's labels are the same whatever the thread schedule, but the number of sweeps it
+          # takes to get there is not (labels lowered in place by other threads speed a sweep up)
+          "cluster_sweeps"}
 
 
 def last_snapshot(run):

@@ -18,25 +18,33 @@ struct LatticeReference {
   double lambda0 = 0.0;  ///< sum_j r_ij^2 w(r_ij) / n0
 };
 
-template <int D>
-LatticeReference lattice_reference(double d0, double re) {
+/// Calls f(r2) with the squared distance to every point of the D-dimensional cubic lattice of spacing d0 within
+/// a box of half-width ceil(re / d0) + 1 spacings around a lattice point (the point itself included, r2 = 0).
+template <int D, class F>
+void for_each_lattice_point(double d0, double re, F&& f) {
   const int m = int(std::ceil(re / d0)) + 1;
-  double n0 = 0.0, l = 0.0;
-  int idx[3] = {0, 0, 0};
-  const int total = [&] { int t = 1; for (int k = 0; k < D; ++k) t *= (2 * m + 1); return t; }();
+  int total = 1;
+  for (int k = 0; k < D; ++k) total *= 2 * m + 1;
   for (int c = 0; c < total; ++c) {
     int rem = c;
     double r2 = 0.0;
     for (int k = 0; k < D; ++k) {
-      idx[k] = rem % (2 * m + 1) - m;
+      const int idx = rem % (2 * m + 1) - m;
       rem /= (2 * m + 1);
-      r2 += double(idx[k]) * idx[k] * d0 * d0;
+      r2 += double(idx) * idx * d0 * d0;
     }
-    const double r = std::sqrt(r2);
-    const double w = kernel_w(r, re);
+    f(r2);
+  }
+}
+
+template <int D>
+LatticeReference lattice_reference(double d0, double re) {
+  double n0 = 0.0, l = 0.0;
+  for_each_lattice_point<D>(d0, re, [&](double r2) {
+    const double w = kernel_w(std::sqrt(r2), re);
     n0 += w;
     l += r2 * w;
-  }
+  });
   return {n0, l / n0};
 }
 
@@ -44,20 +52,8 @@ LatticeReference lattice_reference(double d0, double re) {
 /// N0 of the neighbour-count free-surface rule.
 template <int D>
 int lattice_count(double d0, double re) {
-  const int m = int(std::ceil(re / d0)) + 1;
   int count = 0;
-  int idx[3] = {0, 0, 0};
-  const int total = [&] { int t = 1; for (int k = 0; k < D; ++k) t *= (2 * m + 1); return t; }();
-  for (int c = 0; c < total; ++c) {
-    int rem = c;
-    double r2 = 0.0;
-    for (int k = 0; k < D; ++k) {
-      idx[k] = rem % (2 * m + 1) - m;
-      rem /= (2 * m + 1);
-      r2 += double(idx[k]) * idx[k] * d0 * d0;
-    }
-    count += r2 > 0.0 && r2 < re * re;
-  }
+  for_each_lattice_point<D>(d0, re, [&](double r2) { count += r2 > 0.0 && r2 < re * re; });
   return count;
 }
 

@@ -34,7 +34,8 @@ struct PressureSystem {
   int num_dirichlet = 0;
   int pinned_clusters = 0;       ///< clusters with no Dirichlet particle, each pinned at one particle
   int cluster_rounds = 0;        ///< rounds of the cluster search's cross-rank merge (1 on one rank)
-  int cluster_sweeps = 0;        ///< label-propagation sweeps of the cluster search (this rank's)
+  int cluster_sweeps = 0;        ///< label-propagation sweeps of the cluster search (this rank's; the labels do
+                                 ///< not depend on the thread schedule, the number of sweeps may)
   View<double*> dirichlet_value;  ///< per particle, p of a Dirichlet particle; empty: every Dirichlet p is 0
 };
 
