@@ -7,6 +7,8 @@
 /// Catches: asymmetric assembly, Dirichlet values lost from b or from the scattered pressure, Dirichlet neighbours lost from the diagonal, a singular PPE left in.
 #include <Teuchos_DefaultComm.hpp>
 #include <map>
+#include <random>
+#include <sstream>
 #include <vector>
 
 #include "TestSupport.hpp"
@@ -266,6 +268,117 @@ void neighbor_count_rule() {
                                                 std::to_string(unknowns) + " unknowns, walls beside them included)");
 }
 
+/// CMPS's term in the PPE (Scheme/CMPS Offset In PPE) on the small open tank, fluid moved by up to +-0.1 d0 per axis
+/// (seeded): the added matrix dA is symmetric to the bit; its quadratic form is the one of the consistent, unsymmetric
+/// operator, x^T dA x = -sum_i x_i b_i(du) with du = -(dt/rho) 2 x G the velocity that CMPS's term gives a pressure
+/// x (b from hs_source itself), for random x, and its diagonal is that operator's diagonal; on the unperturbed
+/// lattice rows deeper than re below the surface are unchanged (G = 0 there). Catches: a wrong sign or factor, a
+/// solid's coupling lost or given to the matrix off its diagonal, a coefficient that is not hs_source's.
+template <int D>
+void offset_coupling() {
+  const std::string what = std::to_string(D) + "D CMPS term in the PPE";
+  const SceneDescription s = small_tank<D>(false);
+  Scheme sch;
+  sch.re_number_density = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
+  sch.re_gradient = 1.45 * s.d0;
+  for (bool perturbed : {true, false}) {
+    HostParticles h = build_particles(s, D, sch.max_radius());
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u01(-0.1, 0.1);
+    if (perturbed)
+      for (size_t i = 0; i < h.size(); ++i)
+        if (h.kind[i] == kind_id(Kind::Fluid))
+          for (int k = 0; k < D; ++k) h.x[3 * i + k] += u01(rng) * s.d0;
+    ParticleSet<D> ps = to_particle_set<D>(h);
+    Operators<D> ops(sch, s.d0);
+    NeighborSearch<D> search;
+    const NeighborList nl = search.build(ps, sch.max_radius());
+    ops.number_density(ps, nl, ps.n);
+    View<int*> role = PressurePoisson<D>::classify(ps, ps.n, 0.97 * ops.constants().n0_number_density, false);
+    View<double*> rhs("rhs", ps.size());
+    const auto a = ops.laplacian_coefficient();
+    PressureSystem s0 = PressurePoisson<D>::assemble(ps, nl, a, role, rhs);
+    PressureSystem s1 = PressurePoisson<D>::assemble(ps, nl, a, role, rhs);
+    const OffsetCoupling<D> oc = ops.offset_coupling(ps, nl, true);
+    PressurePoisson<D>::add_offset_coupling(s1, ps, nl, oc, role);
+    HostCsr A0 = to_host(s0.A), A1 = to_host(s1.A), dA = A1;
+    for (size_t k = 0; k < dA.v.size(); ++k) dA.v[k] = A1.v[k] - A0.v[k];
+    auto particle = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s0.particle_of_row);
+    auto hg0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), oc.g[0]);
+    auto hg1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), oc.g[1]);
+    auto hg2 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), oc.g[2]);
+    const int n = A0.n;
+    // b(du) for a pressure x on the rows: du_i = -2 x_i G_i (rho = dt = 1), zero elsewhere.
+    auto source_of = [&](const std::vector<double>& xr) {
+      View<double* [D]> du("du", ps.size());
+      auto hdu = Kokkos::create_mirror_view(du);
+      for (int r = 0; r < n; ++r) {
+        const double g[3] = {hg0(particle(r)), hg1(particle(r)), hg2(particle(r))};
+        for (int k = 0; k < D; ++k) hdu(particle(r), k) = -2.0 * xr[r] * g[k];
+      }
+      Kokkos::deep_copy(du, hdu);
+      View<double*> b("b", ps.size());
+      ops.hs_source(ps, du, nl, 1.0, 1.0, true, b);
+      auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b);
+      std::vector<double> out(n);
+      for (int r = 0; r < n; ++r) out[r] = hb(particle(r));
+      return out;
+    };
+    auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+    if (perturbed) {
+      test::check(symmetric(dA), what + ": the added matrix is symmetric to the bit");
+      double worst = 0.0;
+      for (int trial = 0; trial < 3; ++trial) {
+        std::vector<double> xr(n);
+        for (double& v : xr) v = u01(rng);
+        const std::vector<double> bs = source_of(xr);
+        double form = 0.0, consistent = 0.0, scale = 0.0;
+        for (int r = 0; r < n; ++r) {
+          for (size_t k = dA.rp[r]; k < dA.rp[r + 1]; ++k) form += xr[r] * dA.v[k] * xr[dA.ci[k]];
+          consistent -= xr[r] * bs[r];
+          scale += std::abs(xr[r] * bs[r]);
+        }
+        worst = std::max(worst, std::abs(form - consistent) / scale);
+        if (trial == 0)
+          std::cout << "  " << what << ": " << n << " unknowns; x^T dA x = " << form << ", -x^T b(du) = " << consistent
+                    << "\n";
+      }
+      std::ostringstream os;
+      os << what << ": x^T dA x is the consistent operator's quadratic form (3 random x, largest relative difference "
+         << worst << ")";
+      test::check(worst < 1e-12, os.str());
+      double worst_diag = 0.0, largest = 0.0;
+      for (int r = 0; r < n; r += 7) {
+        std::vector<double> e(n, 0.0);
+        e[r] = 1.0;
+        const double d = -source_of(e)[r];
+        double got = 0.0;
+        for (size_t k = dA.rp[r]; k < dA.rp[r + 1]; ++k)
+          if (dA.ci[k] == r) got = dA.v[k];
+        worst_diag = std::max(worst_diag, std::abs(got - d));
+        largest = std::max(largest, std::abs(d));
+      }
+      test::check(largest > 0.0 && worst_diag < 1e-12 * largest,
+                  what + ": the diagonal is the consistent operator's (every 7th row; largest " + std::to_string(largest) + ")");
+    } else {
+      const double top = 0.4 - 0.5 * s.d0;  // the centre of the top fluid layer
+      double changed = 0.0, diag = 0.0;
+      int deep = 0;
+      for (int r = 0; r < n; ++r) {
+        if (hx(particle(r), D - 1) > top - 2.1 * s.d0) continue;
+        ++deep;
+        for (size_t k = dA.rp[r]; k < dA.rp[r + 1]; ++k) {
+          changed = std::max(changed, std::abs(dA.v[k]));
+          if (dA.ci[k] == r) diag = std::max(diag, A0.v[k]);
+        }
+      }
+      std::cout << "  " << what << ": lattice, " << deep << " rows deeper than re below the surface, largest change "
+                << changed << " (diagonal up to " << diag << ")\n";
+      test::check(deep > 0 && changed < 1e-12 * diag, what + ": on the lattice the rows below the surface layer's reach are unchanged");
+    }
+  }
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   for (bool walls : {true, false})
@@ -279,5 +392,7 @@ int main(int argc, char** argv) {
   dirichlet_values<3>();
   neighbor_count_rule<2>();
   neighbor_count_rule<3>();
+  offset_coupling<2>();
+  offset_coupling<3>();
   return session.result();
 }

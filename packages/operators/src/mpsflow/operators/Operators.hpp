@@ -34,6 +34,27 @@ struct LaplacianCoefficient {
   }
 };
 
+/// What CMPS's pressure-proportional term does to the HS source, for the PPE matrix (Scheme/CMPS Offset In PPE;
+/// doc/theory.md, "The CMPS term in the PPE"). With C = 0 the CMPS gradient is the difference form plus
+/// 2 p_i G_i, G_i = s (d/n0) sum_j r_ij / r^2 w (all kinds, gradient radius; s the offset scale), which is 0 on a
+/// full lattice and not elsewhere. The HS source is b_i = -(rho/dt) sum_j c_ij r_ij . (u_j - u_i); the correction
+/// u -= (dt/rho) 2 p G then changes b_i by the row -2 sum_j c_ij r_ij . (p_j G_j - p_i G_i) of p, which the HL
+/// Laplacian does not hold. `g` holds G (fluid particles; 0 for others), `pair` the c_ij of hs_source.
+template <int D>
+struct OffsetCoupling {
+  View<double*> g[3];  ///< G_i by component, at every particle (ghosts from their owners)
+  double re_source = 0.0;
+  double inv_n0_source = 0.0;
+  bool solid_flux = true;  ///< solids couple through the wall-flux coefficient (walls not in the PPE)
+  double r_floor = 0.0;
+  LaplacianCoefficient wall;
+  /// c_ij of hs_source: re / (n0 r^3) within the source radius; a(max(r, 0.8 d0)) for a solid neighbour.
+  KOKKOS_INLINE_FUNCTION double pair(double r, bool solid) const {
+    if (solid && solid_flux) return wall(r > r_floor ? r : r_floor);
+    return r > 0.0 && r < re_source ? re_source * inv_n0_source / (r * r * r) : 0.0;
+  }
+};
+
 /// Reference values of each operator's kernel on the initial lattice.
 struct OperatorConstants {
   double n0_number_density = 0, n0_gradient = 0, n0_laplacian = 0, lambda0_laplacian = 0, n0_source = 0;
@@ -310,6 +331,41 @@ class Operators {
       }
       b(i) = s;
     });
+  }
+
+  /// The coupling of CMPS's term 2 p_i G_i into the PPE (OffsetCoupling): G_i at every fluid particle i, the
+  /// offset scale included; the ghosts' values come from their owners through the ghost refresh.
+  OffsetCoupling<D> offset_coupling(const ParticleSet<D>& ps, const NeighborList& nl, bool solid_flux) const {
+    OffsetCoupling<D> oc;
+    for (int k = 0; k < D; ++k) oc.g[k] = uninitialized_view<double*>("mpsflow::Operators::offset_g", ps.size());
+    for (int k = D; k < 3; ++k) oc.g[k] = oc.g[0];
+    oc.re_source = scheme_.re_source;
+    oc.inv_n0_source = 1.0 / c_.n0_source;
+    oc.solid_flux = solid_flux;
+    oc.r_floor = 0.8 * d0_;
+    oc.wall = laplacian_coefficient();
+    const auto x = ps.x;
+    const auto kind = ps.kind;
+    const auto off = nl.offsets;
+    const auto nb = nl.neighbors;
+    const double re = scheme_.re_gradient;
+    const double scale = scheme_.cmps_offset_scale * double(D) / c_.n0_gradient;
+    const auto g = oc;
+    Kokkos::parallel_for("mpsflow::Operators::offset_coupling", RangePolicy(0, ps.num_owned), KOKKOS_LAMBDA(const int i) {
+      double s[3] = {0, 0, 0};
+      if (kind(i) == kind_id(Kind::Fluid))
+        for (int a = off(i); a < off(i + 1); ++a) {
+          const Vec<D> r = difference<D>(x, i, nb(a));
+          const double r2 = dot(r, r);
+          const double w = kernel_w(Kokkos::Experimental::sqrt(r2), re);
+          if (w == 0.0) continue;
+          for (int k = 0; k < D; ++k) s[k] += r[k] / r2 * w;
+        }
+      for (int k = 0; k < D; ++k) g.g[k](i) = scale * s[k];
+    });
+    if (ghost_refresh_)
+      for (int k = 0; k < D; ++k) ghost_refresh_(oc.g[k]);
+    return oc;
   }
 
   /// ECS (Khayyer & Gotoh 2011; doc/theory.md) added to an HS source b = (rho / (n0 dt)) Dn/Dt:

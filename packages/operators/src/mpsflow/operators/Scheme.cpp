@@ -71,6 +71,10 @@ RCP<const ParameterList> Scheme::getValidParameters() {
              "s = 1 is CMPS (antisymmetric); any other s breaks antisymmetry and exists to measure what the "
              "pressure-proportional term does to stability (doc/validation.md)",
              range(0.0, 2.0));
+  valid->set("CMPS Offset In PPE", false,
+             "Gradient = CMPS, CMPS Reference = surface: the PPE matrix also holds what CMPS's pressure-proportional "
+             "term 2 p_i (d/n0) sum r/r^2 w does to the HS source (symmetrised), so the correction does not overshoot "
+             "where that sum is not 0 (a close pair, a disordered start; doc/theory.md); beyond the paper");
   valid->set("Laplacian", "HL", "Laplacian model of the PPE (and of viscosity)",
              choices<LaplacianModel, 2>(Teuchos::tuple<std::string>("standard", "HL"),
                                      Teuchos::tuple<std::string>("2d/(lambda0 n0) sum phi_ij w_ij",
@@ -150,6 +154,24 @@ void Scheme::check_combinations(const ParameterList& list) {
   if (list.get<bool>("Error Compensating Source") && list.get<std::string>("Source") != "HS")
     throw std::invalid_argument("Scheme/Error Compensating Source = true adds to the HS source, but Scheme/Source = " +
                                 list.get<std::string>("Source") + "; valid: Source = HS, or Error Compensating Source = false");
+  if (list.get<bool>("CMPS Offset In PPE")) {
+    const std::string why = "Scheme/CMPS Offset In PPE = true adds the divergence of CMPS's term 2 p_i G_i to the PPE, ";
+    if (list.get<std::string>("Gradient") != "CMPS")
+      throw std::invalid_argument(why + "but Scheme/Gradient = " + list.get<std::string>("Gradient") +
+                                  "; valid: Gradient = CMPS, or CMPS Offset In PPE = false");
+    if (list.get<std::string>("CMPS Reference") != "surface")
+      throw std::invalid_argument(why + "which needs C = 0, but Scheme/CMPS Reference = " +
+                                  list.get<std::string>("CMPS Reference") +
+                                  "; valid: CMPS Reference = surface, or CMPS Offset In PPE = false");
+    if (list.get<std::string>("Source") != "HS" || list.get<std::string>("Wall Pressure") != "extrapolated" ||
+        list.get<bool>("Gradient Correction"))
+      throw std::invalid_argument(why + "derived for the HS source, extrapolated wall pressures and no gradient "
+                                  "correction; valid: Source = HS, Wall Pressure = extrapolated, Gradient Correction = "
+                                  "false, or CMPS Offset In PPE = false");
+    if (list.get<double>("Source re/d0") > list.get<double>("Laplacian re/d0"))
+      throw std::invalid_argument(why + "within the Laplacian's stencil, but Scheme/Source re/d0 > Scheme/Laplacian "
+                                  "re/d0; valid: Source re/d0 <= Laplacian re/d0, or CMPS Offset In PPE = false");
+  }
   if (list.get<std::string>("Gradient Correction Scope") != "all" && !list.get<bool>("Gradient Correction"))
     throw std::invalid_argument("Scheme/Gradient Correction Scope = " + list.get<std::string>("Gradient Correction Scope") +
                                 " has no effect with Scheme/Gradient Correction = false; valid: enable Gradient "
@@ -167,6 +189,7 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.cmps_clip_negative = list.get<std::string>("CMPS Negative Pressure") == "clip";
   s.cmps_offset_scale = list.get<double>("CMPS Offset Scale");
   s.gradient_correction = list.get<bool>("Gradient Correction");
+  s.cmps_offset_in_ppe = list.get<bool>("CMPS Offset In PPE");
   s.gc_max_condition = list.get<double>("Gradient Correction Max Condition");
   s.gc_surface_only = list.get<std::string>("Gradient Correction Scope") == "surface";
   s.beta = list.get<double>("Free Surface Beta");

@@ -19,9 +19,10 @@ struct Scheme {
   bool cmps_surface_reference = true;  ///< CMPS reference C = 0 (the free-surface value) or the lowest fluid p
   bool cmps_clip_negative = true;      ///< CMPS takes negative pressures as 0 (no attracting pairs)
   double cmps_offset_scale = 1.0;  ///< s of the CMPS term s 2 (p_i - C): 1 = CMPS (a diagnostic otherwise)
+  bool cmps_offset_in_ppe = false;  ///< the PPE matrix also holds the divergence of CMPS's term 2 p_i G_i
   bool gradient_correction = false;     ///< GC: the gradient's pair sum times the inverse moment matrix C_i
-  double gc_max_condition = 20.0;
-  bool gc_surface_only = false;         ///< GC on free-surface particles (n* < beta n0) only       ///< GC falls back to the uncorrected sum where cond(C_i^-1) exceeds this
+  double gc_max_condition = 20.0;       ///< GC falls back to the uncorrected sum where cond(C_i^-1) exceeds this
+  bool gc_surface_only = false;         ///< GC on free-surface particles (n* < beta n0) only
   double beta = 0.97;            ///< free surface: n* < beta n0
   /// free surface also where the neighbour count (all kinds, within re of n) is below this times the lattice's
   /// (0: off); catches a droplet pressed against a wall, whose n* the close pairs raise above beta n0
@@ -29,9 +30,9 @@ struct Scheme {
   /// Dirichlet value of a free-surface particle: 0 at its centre (the paper), or the hydrostatic pressure half a
   /// spacing below the surface, rho (d0/2) max(0, -g . n) with n the outward normal (doc/theory.md)
   bool surface_pressure_hydrostatic = false;
-  bool walls_in_ppe = false;
+  bool walls_in_ppe = false;  ///< wall particles are PPE unknowns (theory.md) or take extrapolated pressure
   bool solid_pressure_floor = false;  ///< extrapolated solid pressures below 0 (the free surface's) are taken as 0
-  bool pmin_fluid_only = false;       ///< standard gradient: pmin_i over fluid neighbours only        ///< wall particles are PPE unknowns (theory.md) or take extrapolated pressure
+  bool pmin_fluid_only = false;       ///< standard gradient: pmin_i over fluid neighbours only
   bool ecs = false;                 ///< error-compensating source of Khayyer & Gotoh 2011 (with HS)
   double density_relaxation = 0.0;  ///< gamma of the added density-error term gamma (rho/dt^2)(n*-n0)/n0
   double re_number_density = 0;  ///< kernel radii [m]

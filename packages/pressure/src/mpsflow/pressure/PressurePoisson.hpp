@@ -382,6 +382,62 @@ class PressurePoisson {
     return sys;
   }
 
+  /// Adds CMPS's term to an assembled system (Scheme/CMPS Offset In PPE; doc/theory.md, "The CMPS term in the
+  /// PPE"). Row i of the consistent operator gains -2 sum_j c_ij r_ij . (p_j G_j - p_i G_i): on the diagonal
+  /// 2 sum_j c_ij r_ij . G_i over neighbours of every kind (a solid does not move: G_j = 0); an unknown fluid j
+  /// takes the symmetric part c_ij r_ij . (G_i - G_j) of the pair's two entries, so that CG still applies; a
+  /// Dirichlet fluid j moves 2 c_ij r_ij . G_j p_j to the right-hand side. Every j with c_ij > 0 lies within
+  /// the Laplacian's radius (Scheme checks Source re <= Laplacian re), so its column is in the row already.
+  static void add_offset_coupling(PressureSystem& sys, const ParticleSet<D>& ps, const NeighborList& nl,
+                                  const OffsetCoupling<D>& oc, const View<int*>& role) {
+    const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
+    const auto x = ps.x;
+    const auto kind = ps.kind;
+    const auto off = nl.offsets;
+    const auto nb = nl.neighbors;
+    const auto particle_of = sys.particle_of_row;
+    const auto row_of = sys.row_of_particle;
+    const auto row_ptr = sys.A.row_ptr;
+    const auto col = sys.A.col_ind;
+    const auto val = sys.A.values;
+    const auto b = sys.b;
+    const auto value = sys.dirichlet_value;
+    const bool has_value = value.extent(0) > 0;
+    Kokkos::parallel_for("mpsflow::PPE::offset_coupling", RangePolicy(0, sys.num_unknowns), KOKKOS_LAMBDA(const int r) {
+      const int i = particle_of(r);
+      if (kind(i) != kind_id(Kind::Fluid)) return;
+      double diag = 0.0, known = 0.0;
+      for (int q = off(i); q < off(i + 1); ++q) {
+        const int j = nb(q);
+        const Vec<D> d = difference<D>(x, i, j);
+        const bool solid = kind(j) != kind_id(Kind::Fluid);
+        const double c = oc.pair(Kokkos::Experimental::sqrt(dot(d, d)), solid);
+        if (c == 0.0) continue;
+        double dgi = 0.0, dgj = 0.0;
+        for (int k = 0; k < D; ++k) {
+          dgi += d[k] * oc.g[k](i);
+          dgj += d[k] * oc.g[k](j);
+        }
+        diag += 2.0 * c * dgi;
+        if (solid) continue;
+        if (role(j) == U) {
+          const LocalOrdinal cj = row_of(j);
+          size_t lo = row_ptr(r), hi = row_ptr(r + 1);  // the row is sorted by column
+          while (lo < hi) {
+            const size_t mid = (lo + hi) / 2;
+            if (col(mid) < cj) lo = mid + 1; else hi = mid;
+          }
+          if (lo < row_ptr(r + 1) && col(lo) == cj) val(lo) += c * (dgi - dgj);
+        } else if (role(j) == B && has_value) {
+          known += 2.0 * c * dgj * value(j);
+        }
+      }
+      for (size_t k = row_ptr(r); k < row_ptr(r + 1); ++k)
+        if (col(k) == LocalOrdinal(r)) val(k) += diag;
+      b(r) += known;
+    });
+  }
+
   /// Several ranks: the global row of every unknown, owned and ghost, as assemble() takes it. Owned unknowns
   /// number offset, offset + 1, ... in index order, offset = the unknowns of the lower ranks (the rows of a
   /// contiguous Tpetra map in rank order); ghosts learn theirs from their owners through `refresh` (the

@@ -423,6 +423,8 @@ void Simulation<D>::Impl::advance(double dt) {
   }
   PressureSystem sys =
       PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value);
+  if (scheme.cmps_offset_in_ppe)  // what CMPS's term 2 p_i G_i does to the source, in the matrix
+    PressurePoisson<D>::add_offset_coupling(sys, ps, nl, ops->offset_coupling(ps, nl, !scheme.walls_in_ppe), role);
   sys.pinned_clusters = pinned;
   sys.cluster_rounds = rounds;
   sys.cluster_sweeps = sweeps;
