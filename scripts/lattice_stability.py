@@ -15,7 +15,14 @@ shear mode (u perpendicular to k), which does not change the number density, so 
 
     scripts/lattice_stability.py                      # table: largest eigenvalue against re, 2D and 3D
     scripts/lattice_stability.py --re 1.45 2.1        # chosen radii
-    scripts/lattice_stability.py --check              # ctest: unstable at 2.1, stable at 1.45 (2D and 3D)
+    scripts/lattice_stability.py --check              # ctest: unstable at 2.1, stable at 1.45 and 1.47 (2D and 3D)
+    scripts/lattice_stability.py --irregular --re 1.45 1.47   # the irregular start against the window
+
+The 3D window is narrow, 1.414 < re < 1.475 d0: what holds the lattice is the second shell (r = sqrt 2 d0, weight
+w = 0.025 but a restoring f' of -0.5) inside re; without it (re < sqrt 2) the lattice is unstable at once
+(eigenvalue +1.33). --irregular counts the second-shell pairs that the paper's irregular start (half the fluid
+particles moved by +-A d0 along each horizontal axis: x in 2D, x and y in 3D; seeded) puts beyond re: those
+pairs have lost the restoring shell.
 """
 import argparse
 import itertools
@@ -57,18 +64,45 @@ def largest_eigenvalue(re, dim, samples=13):
     return best, best_k
 
 
+def second_shell_beyond(re, dim, amplitude, n=12, seed=2012):
+    """Share of the second-shell pairs (lattice distance sqrt 2) beyond re after the irregular start's moves."""
+    rng = np.random.default_rng(seed)
+    grid = np.array(list(itertools.product(range(n), repeat=dim)), float)
+    moved = grid.copy()
+    pick = rng.random(len(grid)) < 0.5
+    for axis in range(max(1, dim - 1)):
+        moved[pick, axis] += rng.choice([-amplitude, amplitude], pick.sum())
+    index = {tuple(p.astype(int)): i for i, p in enumerate(grid)}
+    shell = [o for o in itertools.product((-1, 0, 1), repeat=dim) if sum(abs(c) for c in o) == 2]
+    pairs = [(i, index[q]) for i, p in enumerate(grid.astype(int)) for o in shell
+             if (q := tuple(p + np.array(o))) in index and index[q] > i]
+    a, b = np.array(pairs).T
+    r = np.linalg.norm(moved[a] - moved[b], axis=1)
+    return float(np.mean(r > re)), float(r.max())
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--re", type=float, nargs="*",
                     default=[1.40, 1.42, 1.45, 1.47, 1.5, 1.8, 2.1, 2.5, 3.1, 4.0], help="kernel radii in d0")
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--irregular", action="store_true", help="second-shell pairs beyond re on the irregular start")
+    ap.add_argument("--amplitude", type=float, nargs="*", default=[0.02, 0.03, 0.04, 0.05], help="in d0")
     args = ap.parse_args()
+    if args.irregular:
+        print("| re/d0 | A/d0 | 2D: second-shell pairs beyond re (largest r) | 3D: the same |")
+        print("|---|---|---|---|")
+        for re in args.re:
+            for a in args.amplitude:
+                cells = ["%.1f %% (%.3f)" % (100 * f, m) for f, m in (second_shell_beyond(re, d, a) for d in (2, 3))]
+                print("| %.2f | %.2f | %s |" % (re, a, " | ".join(cells)))
+        return 0
     if args.check:
         ok = True
         for dim in (2, 3):
             unstable, k = largest_eigenvalue(2.1, dim)
-            stable, _ = largest_eigenvalue(1.45, dim)
-            print("%dD: largest eigenvalue %.4f at re = 2.1 d0 (k/pi = %s), %.2e at re = 1.45 d0"
+            stable = max(largest_eigenvalue(1.45, dim)[0], largest_eigenvalue(1.47, dim)[0])
+            print("%dD: largest eigenvalue %.4f at re = 2.1 d0 (k/pi = %s), at most %.2e at re = 1.45 and 1.47 d0"
                   % (dim, unstable, np.round(k / math.pi, 2), stable))
             ok &= unstable > 0.1 and stable < 1e-9
         print("PASS" if ok else "FAIL")

@@ -53,7 +53,7 @@ add_test(NAME input_rejects_unknown_belos_solver COMMAND mpsflow ${tank3} "--set
 set_tests_properties(input_rejects_unknown_belos_solver PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
   PASS_REGULAR_EXPRESSION "CGX.*not a Belos solver.*Valid choices")
 # The lattice-stability analysis behind the CMPS gradient radius: a cubic lattice under the gradient's repulsive
-# pair forces is unstable in shear at re = 2.1 d0 and stable at 1.45 d0, in 2D and 3D (doc/theory.md).
+# pair forces is unstable in shear at re = 2.1 d0 and stable at 1.45 and 1.47 d0, in 2D and 3D (doc/theory.md).
 add_test(NAME lattice_stability COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/lattice_stability.py --check)
 set_tests_properties(lattice_stability PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
 # A name with a '/' of its own resolves (here it is then out of range, which names it).
@@ -66,6 +66,10 @@ add_test(NAME input_rejects_ecs_without_hs COMMAND mpsflow ${tank3} --set Scheme
          "--set" "Scheme/Error Compensating Source=true" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_rejects_ecs_without_hs PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
   PASS_REGULAR_EXPRESSION "excited-tank-3d.xml.*Error Compensating Source.*Source = standard.*valid")
+add_test(NAME input_rejects_offset_in_ppe_without_cmps COMMAND mpsflow ${tank3} --set Scheme/Gradient=standard
+         "--set" "Scheme/CMPS Offset In PPE=true" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(input_rejects_offset_in_ppe_without_cmps PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION "excited-tank-3d.xml.*CMPS Offset In PPE.*Gradient = standard.*valid")
 # Geometry that would run silently wrong is refused before any output exists, naming the entry.
 foreach(case
     "missing_scene|${CMAKE_SOURCE_DIR}/test/data/hostile/no-scene.xml|Dimension=2|no .Scene. sublist"
@@ -114,9 +118,10 @@ mpsflow_case_test(NAME tank_at_rest_2d LABELS verification
 # with collisions, the hydrostatic free-surface value and density relaxation 0.01; doc/validation.md "Still
 # water"). The run itself fails if a fluid particle crosses a wall or anything turns non-finite. The stability
 # issue's targets, asserted as they are: no particle lost, RMS speed < 0.5 % of sqrt(g h), RMS pressure error
-# < 2 % of rho g h. Measured (1 thread): 2D regular 10 s: speed 1.9e-7, pressure 0.10 %; 2D irregular 10 s: 4e-6,
-# 0.10 %; 3D regular 2 s: 5.5e-5, 0.03 % (10 s: 5.9e-6, 0.03 %). With the paper's p = 0 on the free surface the
-# same scheme measured 0.33 % / 15.6 %, 0.40 % / 15.0 %, 1.8 % / 11.5 %.
+# < 2 % of rho g h. Measured (1 thread, re = 1.47 d0): 2D regular 10 s: speed 2.1e-7, pressure 0.10 %; 2D irregular
+# 10 s: 2.2e-6, 0.10 %; 3D irregular 10 s: 5.9e-5, 0.03 % (at re = 1.45 d0, the default before, the 3D irregular
+# start melted: 21 %; doc/theory.md "Where in the window"). With the paper's p = 0 on the free surface the same
+# scheme measured (re = 1.45 d0) 0.33 % / 15.6 %, 0.40 % / 15.0 %, 1.8 % / 11.5 % (2D, 2D irregular, 3D).
 mpsflow_case_test(NAME still_water_2d_10s LABELS verification TIMEOUT 600
   ARGS ${tank2} --set Scene/Gravity/Type=constant "--set" "Time/End Time=10" "--set" "Output/Snapshot Interval=1"
   CHECK "scripts/check_rest.py out/still_water_2d_10s --until 10 --no-loss --max-rms-speed 0.005 --max-rms 0.02")
@@ -127,6 +132,10 @@ mpsflow_case_test(NAME still_water_2d_10s_irregular LABELS verification TIMEOUT 
 mpsflow_case_test(NAME still_water_3d_2s LABELS verification TIMEOUT 900
   ARGS ${tank3} --set Scene/Gravity/Type=constant "--set" "Time/End Time=2" "--set" "Output/Snapshot Interval=0.5"
   CHECK "scripts/check_rest.py out/still_water_3d_2s --until 2 --no-loss --max-rms-speed 0.005 --max-rms 0.02")
+mpsflow_case_test(NAME still_water_3d_2s_irregular LABELS verification TIMEOUT 900
+  ARGS ${tank3} --set Scene/Gravity/Type=constant --set Scene/Perturbation/Enabled=true "--set" "Time/End Time=2"
+       "--set" "Output/Snapshot Interval=0.5"
+  CHECK "scripts/check_rest.py out/still_water_3d_2s_irregular --until 2 --no-loss --max-rms-speed 0.005 --max-rms 0.02")
 # The paper's p = 0 on the free surface, the same scheme otherwise: the top layer sinks (half the support) and
 # the pressure falls 10 % below hydrostatic within 3 s (measured 11.0 %); asserted above 5 %, so that the test
 # fails if the two rules stop differing (the comparison is the evidence for the hydrostatic rule).
@@ -135,12 +144,26 @@ mpsflow_case_test(NAME still_water_2d_surface_zero LABELS verification TIMEOUT 6
        "--set" "Scheme/Free Surface Pressure=zero" "--set" "Scheme/Density Relaxation=0"
   CHECK "scripts/check_rest.py out/still_water_2d_surface_zero --until 3 --no-loss --min-rms 0.05")
 
-# The 2D dam break (Koshizuka & Oka's column, a = 0.146 m, d0 = 4 mm) with its default CMPS-HS-HL + DS to
+# The 2D dam break (Koshizuka & Oka's column, a = 0.146 m, d0 = 4 mm) with its default CMPS-HS-HL + DS + the CMPS term in the PPE to
 # t sqrt(g/a) = 10 (1.21 s): no blow-up (the run fails on one), the front reaches the far wall. The front runs
 # ahead of Martin & Moyce by 13-19 % up to the wall (target 5 %, not met; doc/validation.md); asserted below 25 %.
 mpsflow_case_test(NAME dam_break_2d LABELS verification TIMEOUT 900
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/column-2d.xml
   CHECK "scripts/surge_front.py out/dam_break_2d --max-error 0.25")
+
+# The case's default has CMPS's term in the PPE (Scheme/CMPS Offset In PPE, doc/theory.md). With a skin of 0.5 d0
+# (the same lists, another summation order): the round-off variant in which the scheme without the term blew up at
+# t = 0.258 s (a two-particle droplet at the far wall, doc/validation.md); with it the run reaches t sqrt(g/a) = 10
+# (measured: front 18.8 %). And CMPS-HS + DS, which without the term blows up at t = 0.99 s (p = 2.8e6 Pa; measured
+# with it: completed, front 20.9 %).
+mpsflow_case_test(NAME dam_break_2d_offset_in_ppe LABELS verification TIMEOUT 900
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/column-2d.xml --set "Scheme/CMPS Offset In PPE=true"
+       --set "Neighbor Search/Skin=0.5"
+  CHECK "scripts/surge_front.py out/dam_break_2d_offset_in_ppe --max-error 0.25")
+mpsflow_case_test(NAME dam_break_2d_cmps_hs LABELS verification TIMEOUT 900
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/column-2d.xml --scheme ${schemes}/cmps-hs.xml
+       --set "Scheme/Dynamic Stabilization/Enabled=true" --set "Scheme/CMPS Offset In PPE=true"
+  CHECK "scripts/surge_front.py out/dam_break_2d_cmps_hs --max-error 0.25")
 
 # The same dam break with Verlet lists (skin 1 d0): every step's lists checked against brute force (a list that
 # differs fails the run at that step), the run completes, and at least half of the steps reuse their candidates
@@ -165,7 +188,7 @@ mpsflow_case_test(NAME excited_tank_3d_mps_hs_hl_irregular LABELS verification
        "--set" "Time/End Time=0.245" "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py out/excited_tank_3d_mps_hs_hl_irregular --until 0.245 --max-rms 0.15")
 # The paper's CMPS-HS-HL with the gradient radius in the lattice-stable window (input/hydrostatic/lattice-stable-
-# gradient.xml: re = 1.45 d0, collisions, the hydrostatic free-surface value, density relaxation 0.01;
+# gradient.xml: re = 1.47 d0 (1.45 before this stop: the numbers below were measured there), collisions, the hydrostatic free-surface value, density relaxation 0.01;
 # doc/theory.md). Regular start: the stability issue's target is 3 % to 0.245 s; measured 0.0034 (3D) and 0.0068
 # (2D; with p = 0 on the free surface 0.015 and 0.035), asserted below 0.01 and 0.02 (about three times: OpenMP
 # reductions and the collision order make runs differ slightly). Irregular start: the initial disorder is a compression the
@@ -324,6 +347,15 @@ mpsflow_mpi_case_test(NAME mpi_verlet_spheric_coarse RANKS 1 2
        --set "Time/Maximum Steps=150" --set "Neighbor Search/Skin=1.0"
   SAME_ARGS --steps 150 --count-steps 150
   CHECK "test/scripts/check_lists.py @RUN@ --min-reuse 0.4")
+# CMPS's term in the PPE (Scheme/CMPS Offset In PPE) on 1 and 2 ranks: the coarse dam break with CMPS-HS-HL, 150
+# steps (0.3 s, the front already disordered): G_j of a ghost neighbour comes from its owner, so 2 ranks give
+# 1 rank's counts and probes (check_lists.py --min-reuse 0: the run completed).
+mpsflow_mpi_case_test(NAME mpi_offset_in_ppe_spheric_coarse RANKS 1 2
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
+       --scheme ${schemes}/cmps-hs-hl.xml --set Scheme/Collision/Enabled=true "--set" "Scheme/CMPS Offset In PPE=true"
+       "--set" "Output/Snapshot Interval=0.1" --set "Time/Maximum Steps=150"
+  SAME_ARGS --steps 150 --count-steps 150
+  CHECK "test/scripts/check_lists.py @RUN@ --min-reuse 0")
 # SIGTERM to one rank stops both at the end of the same step, with the final snapshot and the summary written.
 add_test(NAME mpi_signal_stops_every_rank
          COMMAND bash ${CMAKE_SOURCE_DIR}/test/scripts/mpi_signal.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:mpsflow>

@@ -35,6 +35,11 @@
     <ParameterList name="Dynamic Stabilization">
       <Parameter name="Enabled" type="bool" value="true"/>
     </ParameterList>
+    <!-- CMPS's term 2 p_i G_i in the PPE matrix (doc/theory.md): without it a pair of unknowns at one pressure
+         (a droplet on the far wall, two particles closing inside the fluid) takes 5e5 Pa and hundreds of m/s in
+         one step, in 1 of 14 round-off variants of this run; with it 14 of 14 reach the end, with 8 % fewer PPE
+         iterations (doc/validation.md, "The CMPS term in the PPE"). -->
+    <Parameter name="CMPS Offset In PPE" type="bool" value="true"/>
   </ParameterList>
   <ParameterList name="Time">
     <Parameter name="Control" type="string" value="courant"/>

@@ -3,7 +3,8 @@
      g_d(t) = g (1 + 0.5 sin(2 pi t / T) exp(0.03 pi t / T)), T = 0.02 s. Regular start.
      Schemes: add   - -scheme input/schemes/mps.xml | cmps-hs.xml | cmps-hs-hl.xml (the paper's three).
      The default here is the paper's CMPS-HS-HL with the gradient radius of the lattice-stable window
-     (re = 1.45 d0) and collisions, input/schemes/cmps-hs-hl-lattice.xml: the scheme that holds still water here
+     (re = 1.47 d0, near the top of the window, 1.414-1.475 in 3D: the irregular start stretches
+     second-shell pairs past 1.45) and collisions, input/schemes/cmps-hs-hl-lattice.xml: the scheme that holds still water here
      (doc/validation.md). The scheme files set their own radius: - -scheme input/schemes/cmps-hs-hl.xml is
      CMPS-HS-HL at re = 2.1 d0, which shears the tank apart from t ~ 0.08 s (doc/theory.md).
      Irregular start: - -set Scene/Perturbation/Enabled=true (half of the fluid particles moved by +-0.05 d0
@@ -48,7 +49,7 @@
     <Parameter name="Gradient" type="string" value="CMPS"/>
     <Parameter name="Laplacian" type="string" value="HL"/>
     <Parameter name="Source" type="string" value="HS"/>
-    <Parameter name="Gradient re/d0" type="double" value="1.45"/>
+    <Parameter name="Gradient re/d0" type="double" value="1.47"/>
     <!-- The free-surface particle's Dirichlet value is the pressure at its centre, half a spacing below the
          surface (rho g d0/2 on a flat top), not 0: with CMPS it gives the surface layer its full hydrostatic
          support, which 0 leaves at half (the layer then sinks: the volume creep of every earlier still-water run).

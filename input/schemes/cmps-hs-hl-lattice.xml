@@ -1,5 +1,6 @@
 <!-- Scheme overlay: the paper's CMPS-HS-HL with the gradient radius in the window where a particle lattice under
-     CMPS's repulsive pair forces is stable in shear (re = 1.45 d0; doc/theory.md) and the collision model (at
+     CMPS's repulsive pair forces is stable in shear (re = 1.47 d0, near the top of the window: the irregular start stretches second-shell
+     pairs past 1.45, doc/theory.md) and the collision model (at
      negative pressures pairs attract). The tank cases' default: the scheme that holds still water there
      (doc/validation.md, "Still water"). -->
 <ParameterList name="mpsflow">
@@ -7,7 +8,7 @@
     <Parameter name="Gradient" type="string" value="CMPS"/>
     <Parameter name="Laplacian" type="string" value="HL"/>
     <Parameter name="Source" type="string" value="HS"/>
-    <Parameter name="Gradient re/d0" type="double" value="1.45"/>
+    <Parameter name="Gradient re/d0" type="double" value="1.47"/>
     <!-- The free-surface particle's Dirichlet value is the pressure at its centre, half a spacing below the
          surface (rho g d0/2 on a flat top), not 0: with CMPS it gives the surface layer its full hydrostatic
          support, which 0 leaves at half (the layer then sinks: the volume creep of every earlier still-water run).
