@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The stability ablation of doc/validation.md: every remedy alone and the combinations that matter, for the
 # standard gradient (MPS-HS-HL), CMPS-HS-HL at re = 2.1 d0 and the tank cases' default (CMPS-HS-HL at the
-# lattice-stable re = 1.45 d0 with collisions, input/schemes/cmps-hs-hl-lattice.xml), on the hard cases:
+# lattice-stable re = 1.47 d0 with collisions, input/schemes/cmps-hs-hl-lattice.xml), on the hard cases:
 #   still water (the excited-tank cases under constant gravity): 2D to 10 s, 3D to 2 s (scripts/still_water.sh);
 #   the 2D dam break (input/dambreak/column-2d.xml) to t sqrt(g/a) = 10, front against Martin & Moyce;
 #   the excited tank, 3D, to 0.245 s: RMS error at A (scripts/check_hydrostatic.py).
@@ -32,6 +32,9 @@ surfH='Scheme/Free Surface Pressure=hydrostatic'
 surf0='Scheme/Free Surface Pressure=zero'
 relax='Scheme/Density Relaxation=0.01'
 norelax='Scheme/Density Relaxation=0'
+# CMPS's term in the PPE (doc/theory.md), on in the 2D dam break case, off in every scheme file
+off='Scheme/CMPS Offset In PPE=true'
+nooff='Scheme/CMPS Offset In PPE=false'
 # kind|name|options (options separated by ';', each "--flag value")
 jobs=(
   "sw2|mps-hs-hl|--scheme $S/mps-hs-hl.xml"
@@ -71,23 +74,29 @@ jobs=(
   "sw3|default|"
   "sw3|default+DS|--set $ds"
   "sw3|default-irregular|--set $irr"
+  "sw3|default at re = 1.45 d0-irregular|--set Scheme/Gradient re/d0=1.45;--set $irr"
   "sw3|default, p = 0 on the surface|--set $surf0;--set $norelax"
   "sw3|cmps-hs-hl+H|--scheme $S/cmps-hs-hl.xml;--set $surfH;--set $relax"
   "sw3|mps-hs-hl+H|--scheme $S/mps-hs-hl.xml;--set $surfH;--set $relax"
-  "db2|cmps-hs-hl|--set Scheme/Dynamic Stabilization/Enabled=false"
-  "db2|cmps-hs-hl+collision|--set Scheme/Dynamic Stabilization/Enabled=false;--set $col"
-  "db2|cmps-hs-hl+DS (default)|"
-  "db2|cmps-hs-hl+DS+collision|--set $col"
-  "db2|cmps-hs-hl+shifting|--set Scheme/Dynamic Stabilization/Enabled=false;--set $shift_"
-  "db2|cmps-hs-hl+DS+shifting|--set $shift_"
-  "db2|cmps-hs+DS|--scheme $S/cmps-hs.xml"
-  "db2|mps-hs-hl+DS|--scheme $S/mps-hs-hl.xml"
+  "db2|cmps-hs-hl|--set Scheme/Dynamic Stabilization/Enabled=false;--set $nooff"
+  "db2|cmps-hs-hl+collision|--set Scheme/Dynamic Stabilization/Enabled=false;--set $nooff;--set $col"
+  "db2|cmps-hs-hl+offset|--set Scheme/Dynamic Stabilization/Enabled=false"
+  "db2|cmps-hs-hl+DS|--set $nooff"
+  "db2|cmps-hs-hl+DS+offset (default)|"
+  "db2|cmps-hs-hl+DS+collision|--set $nooff;--set $col"
+  "db2|cmps-hs-hl+DS+offset+collision|--set $col"
+  "db2|cmps-hs-hl+shifting|--set Scheme/Dynamic Stabilization/Enabled=false;--set $nooff;--set $shift_"
+  "db2|cmps-hs-hl+DS+shifting|--set $nooff;--set $shift_"
+  "db2|cmps-hs+DS|--scheme $S/cmps-hs.xml;--set $ds"
+  "db2|cmps-hs+DS+offset|--scheme $S/cmps-hs.xml;--set $ds;--set $off"
+  "db2|mps-hs-hl+DS|--scheme $S/mps-hs-hl.xml;--set $ds"
   "db2|mps-hs-hl+collision|--scheme $S/mps-hs-hl.xml;--set Scheme/Dynamic Stabilization/Enabled=false;--set $col"
-  "db2|mps+DS|--scheme $S/mps.xml"
-  "db2|cmps-hs-hl+DS+H|--set $surfH;--set $relax"
-  "db2|cmps-hs-hl+DS+H without relaxation|--set $surfH"
-  "db2L|cmps-hs-hl+DS (default)|--overlay input/dambreak/column-2d-large.xml"
-  "db2L|cmps-hs-hl+DS+H|--overlay input/dambreak/column-2d-large.xml;--set $surfH;--set $relax"
+  "db2|mps+DS|--scheme $S/mps.xml;--set $ds"
+  "db2|cmps-hs-hl+DS+offset+H|--set $surfH;--set $relax"
+  "db2|cmps-hs-hl+DS+offset+H without relaxation|--set $surfH"
+  "db2L|cmps-hs-hl+DS+offset (default)|--overlay input/dambreak/column-2d-large.xml"
+  "db2L|cmps-hs-hl+DS|--overlay input/dambreak/column-2d-large.xml;--set $nooff"
+  "db2L|cmps-hs-hl+DS+offset+H|--overlay input/dambreak/column-2d-large.xml;--set $surfH;--set $relax"
   "ex3|cmps-hs-hl re2.1|--scheme $S/cmps-hs-hl.xml"
   "ex3|cmps-hs-hl re2.1+DS|--scheme $S/cmps-hs-hl.xml;--set $ds"
   "ex3|cmps-hs-hl re2.1+GC|--scheme $S/cmps-hs-hl.xml;--set $gc"
@@ -163,7 +172,7 @@ for j in jobs:
         done = "completed" in text
         rows["ex3"].append("| %s | %s | %s |" % (name, "reached 0.245 s" if done else "**stopped early**",
                            m.group(1) if m else "-"))
-for key, title in (("sw2", "Still water, 2D, to t = 10 s (default = CMPS-HS-HL, re = 1.45 d0, collisions, the hydrostatic surface value H, density relaxation 0.01)"),
+for key, title in (("sw2", "Still water, 2D, to t = 10 s (default = CMPS-HS-HL, re = 1.47 d0, collisions, the hydrostatic surface value H, density relaxation 0.01)"),
                    ("sw3", "Still water, 3D, to t = 2 s")):
     print(("" if key == "sw2" else "\n") + title + "\n")
     print("| variant | run | fluid lost | RMS speed / sqrt(g h) | RMS p error / (rho g h) |\n|---|---|---|---|---|")

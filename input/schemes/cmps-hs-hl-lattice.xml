@@ -9,6 +9,8 @@
     <Parameter name="Laplacian" type="string" value="HL"/>
     <Parameter name="Source" type="string" value="HS"/>
     <Parameter name="Gradient re/d0" type="double" value="1.47"/>
+    <!-- CMPS's term in the PPE (on in the 2D dam break case) is not part of the scheme files' schemes -->
+    <Parameter name="CMPS Offset In PPE" type="bool" value="false"/>
     <!-- The free-surface particle's Dirichlet value is the pressure at its centre, half a spacing below the
          surface (rho g d0/2 on a flat top), not 0: with CMPS it gives the surface layer its full hydrostatic
          support, which 0 leaves at half (the layer then sinks: the volume creep of every earlier still-water run).

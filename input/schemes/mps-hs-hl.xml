@@ -12,6 +12,8 @@
     <!-- the gradient radius and the collision model belong to the scheme, so that a case's own choice
          (the tank cases' lattice-stable radius) does not leak into it -->
     <Parameter name="Gradient re/d0" type="double" value="2.1"/>
+    <!-- CMPS's term in the PPE (on in the 2D dam break case) is not part of the scheme files' schemes -->
+    <Parameter name="CMPS Offset In PPE" type="bool" value="false"/>
     <ParameterList name="Collision">
       <Parameter name="Enabled" type="bool" value="false"/>
     </ParameterList>
