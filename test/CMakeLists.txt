@@ -194,7 +194,8 @@ mpsflow_case_test(NAME excited_tank_3d_mps_hs_hl_irregular LABELS verification
 # reductions and the collision order make runs differ slightly). Irregular start: the initial disorder is a compression the
 # first period spends (the paper says so of both its schemes), and from the upturn of the designed acceleration
 # (0.147 s) the disordered set is no longer protected by the lattice argument; asserted over 0.02-0.147 s below
-# 0.12 (measured 0.080). With the case's own re = 2.1 d0 CMPS-HS-HL is 0.49 to 0.245 s (doc/validation.md).
+# 0.12 (measured 0.105 at re = 1.47 d0, 0.083 at 1.45: the larger second-shell weight kicks the disordered start
+# harder, while at rest 1.47 holds it and 1.45 does not). With the case's own re = 2.1 d0 CMPS-HS-HL is 0.49 to 0.245 s (doc/validation.md).
 set(lattice ${CMAKE_SOURCE_DIR}/input/hydrostatic/lattice-stable-gradient.xml)
 mpsflow_case_test(NAME excited_tank_3d_cmps_hs_hl_regular LABELS verification
   ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} "--set" "Time/End Time=0.245"
