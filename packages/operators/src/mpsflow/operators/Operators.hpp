@@ -34,25 +34,31 @@ struct LaplacianCoefficient {
   }
 };
 
-/// What CMPS's pressure-proportional term does to the HS source, for the PPE matrix (Scheme/CMPS Offset In PPE;
-/// doc/theory.md, "The CMPS term in the PPE"). With C = 0 the CMPS gradient is the difference form plus
-/// 2 p_i G_i, G_i = s (d/n0) sum_j r_ij / r^2 w (all kinds, gradient radius; s the offset scale), which is 0 on a
-/// full lattice and not elsewhere. The HS source is b_i = -(rho/dt) sum_j c_ij r_ij . (u_j - u_i); the correction
-/// u -= (dt/rho) 2 p G then changes b_i by the row -2 sum_j c_ij r_ij . (p_j G_j - p_i G_i) of p, which the HL
-/// Laplacian does not hold. `g` holds G (fluid particles; 0 for others), `pair` the c_ij of hs_source.
-template <int D>
-struct OffsetCoupling {
-  View<double*> g[3];  ///< G_i by component, at every particle (ghosts from their owners)
+/// The pair coefficients c_ij of the HS source, b_i = -(rho/dt) sum_j c_ij r_ij . (u_j - u_i): re / (n0 r^3) within
+/// the source radius; for a solid neighbour, when walls are not in the PPE, the wall-flux coefficient a(r) of the
+/// Laplacian at r >= r_floor. One definition for hs_source (which uses r_floor and wall) and the PPE's CMPS term.
+struct SourceCoefficient {
   double re_source = 0.0;
   double inv_n0_source = 0.0;
   bool solid_flux = true;  ///< solids couple through the wall-flux coefficient (walls not in the PPE)
-  double r_floor = 0.0;
+  double r_floor = 0.0;    ///< a(r) grows as 1/r^3 with no diagonal term to balance it: closer pairs use a(r_floor)
   LaplacianCoefficient wall;
-  /// c_ij of hs_source: re / (n0 r^3) within the source radius; a(max(r, 0.8 d0)) for a solid neighbour.
-  KOKKOS_INLINE_FUNCTION double pair(double r, bool solid) const {
+  KOKKOS_INLINE_FUNCTION double operator()(double r, bool solid) const {
     if (solid && solid_flux) return wall(r > r_floor ? r : r_floor);
     return r > 0.0 && r < re_source ? re_source * inv_n0_source / (r * r * r) : 0.0;
   }
+};
+
+/// What CMPS's pressure-proportional term does to the HS source, for the PPE matrix (Scheme/CMPS Offset In PPE;
+/// doc/theory.md, "The CMPS term in the PPE"). With C = 0 the CMPS gradient is the difference form plus
+/// 2 p_i G_i, G_i = s (d/n0) sum_j r_ij / r^2 w (all kinds, gradient radius; s the offset scale), which is 0 on a
+/// full lattice and not elsewhere. The correction u -= (dt/rho) 2 p G changes the HS source b_i by the row
+/// -2 sum_j c_ij r_ij . (p_j G_j - p_i G_i) of p, which the HL Laplacian does not hold. `g` holds G (fluid
+/// particles; 0 for others), `pair` the c_ij.
+template <int D>
+struct OffsetCoupling {
+  View<double*> g[3];  ///< G_i by component, at every particle (ghosts from their owners)
+  SourceCoefficient pair;
 };
 
 /// Reference values of each operator's kernel on the initial lattice.
@@ -305,17 +311,17 @@ class Operators {
   /// under any uniform acceleration has the exact hydrostatic solution on a lattice (doc/theory.md).
   void hs_source(const ParticleSet<D>& ps, const View<double* [D]>& u, const NeighborList& nl, double rho, double dt,
                  bool solid_flux, View<double*> b) const {
-    // The wall-flux coefficient a(r) grows as 1/r^3 with no diagonal term to balance it; a fluid particle
-    // driven into the wall layer would get an unbounded source. Pairs closer than 0.8 d0 (never the case on
-    // the initial lattice, where solids sit >= d0 away) use a(0.8 d0).
-    const double r_floor = 0.8 * d0_;
+    // A fluid particle driven into the wall layer would get an unbounded source from a(r); pairs closer than
+    // r_floor = 0.8 d0 (never the case on the initial lattice, where solids sit >= d0 away) use a(0.8 d0).
+    const SourceCoefficient sc = source_coefficient(solid_flux);
+    const double r_floor = sc.r_floor;
     const auto x = ps.x;
     const auto kind = ps.kind;
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
     const double re = scheme_.re_source;
     const double hs_scale = rho / (c_.n0_source * dt);
-    const auto a_of = laplacian_coefficient();
+    const auto a_of = sc.wall;
     Kokkos::parallel_for("mpsflow::Operators::hs_source", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       double s = 0.0;
       for (int q = off(i); q < off(i + 1); ++q) {
@@ -333,17 +339,24 @@ class Operators {
     });
   }
 
+  /// The HS source's pair coefficients (SourceCoefficient).
+  SourceCoefficient source_coefficient(bool solid_flux) const {
+    SourceCoefficient sc;
+    sc.re_source = scheme_.re_source;
+    sc.inv_n0_source = 1.0 / c_.n0_source;
+    sc.solid_flux = solid_flux;
+    sc.r_floor = 0.8 * d0_;
+    sc.wall = laplacian_coefficient();
+    return sc;
+  }
+
   /// The coupling of CMPS's term 2 p_i G_i into the PPE (OffsetCoupling): G_i at every fluid particle i, the
   /// offset scale included; the ghosts' values come from their owners through the ghost refresh.
   OffsetCoupling<D> offset_coupling(const ParticleSet<D>& ps, const NeighborList& nl, bool solid_flux) const {
     OffsetCoupling<D> oc;
     for (int k = 0; k < D; ++k) oc.g[k] = uninitialized_view<double*>("mpsflow::Operators::offset_g", ps.size());
     for (int k = D; k < 3; ++k) oc.g[k] = oc.g[0];
-    oc.re_source = scheme_.re_source;
-    oc.inv_n0_source = 1.0 / c_.n0_source;
-    oc.solid_flux = solid_flux;
-    oc.r_floor = 0.8 * d0_;
-    oc.wall = laplacian_coefficient();
+    oc.pair = source_coefficient(solid_flux);
     const auto x = ps.x;
     const auto kind = ps.kind;
     const auto off = nl.offsets;
