@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 # Trilinos with Kokkos OpenMP, as scripts/install-deps.sh builds it (Trilinos_DIR or CMAKE_PREFIX_PATH).
-find_package(Trilinos 13.2 REQUIRED COMPONENTS Kokkos KokkosKernels Teuchos Tpetra Belos Ifpack2 Zoltan2)
+find_package(Trilinos 13.2 REQUIRED COMPONENTS Kokkos KokkosKernels Teuchos Tpetra Belos Ifpack2 Zoltan2 Xpetra MueLu Amesos2)
 find_package(MPI REQUIRED COMPONENTS C CXX)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # Parallel HDF5 (Debian's OpenMPI flavour) writes one snapshot from every rank at once.

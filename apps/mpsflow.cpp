@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
     }
     for (const auto& f : overlays) {
       auto extra = mpsflow::read_case(f);
-      params->setParameters(*extra);
+      mpsflow::merge_overlay(*params, *extra);
       source += " + " + f;
     }
     if (restart.empty()) {

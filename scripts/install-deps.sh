@@ -64,6 +64,7 @@ CMAKE_OPTS=(
   -DTrilinos_ENABLE_Kokkos=ON -DTrilinos_ENABLE_KokkosKernels=ON -DTrilinos_ENABLE_Teuchos=ON
   -DTrilinos_ENABLE_Tpetra=ON -DTrilinos_ENABLE_Belos=ON -DTrilinos_ENABLE_Ifpack2=ON
   -DTrilinos_ENABLE_Zoltan2=ON -DTrilinos_ENABLE_Zoltan2Sphynx=OFF
+  -DTrilinos_ENABLE_Xpetra=ON -DTrilinos_ENABLE_MueLu=ON -DTrilinos_ENABLE_Amesos2=ON
   -DTrilinos_ENABLE_OpenMP=ON -DKokkos_ENABLE_OPENMP=ON -DKokkos_ENABLE_SERIAL=ON
   -DTpetra_INST_OPENMP=ON -DTpetra_INST_SERIAL=OFF
   -DTpetra_INST_INT_LONG_LONG=ON -DTpetra_INST_INT_INT=OFF -DTpetra_INST_DOUBLE=ON
@@ -103,7 +104,7 @@ else
   say "configuring Trilinos (log: $BUILD/configure.log)"
   (cd "$BUILD" && cmake "$SRC_DIR" -DCMAKE_INSTALL_PREFIX="$PREFIX" "${CMAKE_OPTS[@]}" > configure.log 2>&1) \
     || fail_with_log "Trilinos configure" "$BUILD/configure.log"
-  say "building Trilinos with make -j$JOBS (about 30 min on 2 cores: 1784 s measured with Zoltan2; log: $BUILD/build.log)"
+  say "building Trilinos with make -j$JOBS (about 55 min on 2 cores: 3294 s measured with MueLu, Amesos2 and Zoltan2; log: $BUILD/build.log)"
   start=$(date +%s)
   (cd "$BUILD" && make -j"$JOBS" > build.log 2>&1) || fail_with_log "Trilinos build" "$BUILD/build.log"
   (cd "$BUILD" && make install > install.log 2>&1) || fail_with_log "Trilinos install" "$BUILD/install.log"

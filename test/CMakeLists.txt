@@ -9,7 +9,10 @@ add_test(NAME toolchain_poisson_gmres_ilut COMMAND toolchain_poisson_cg_jacobi
          ${CMAKE_SOURCE_DIR}/input/solvers/gmres-ilut.xml WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 add_test(NAME toolchain_poisson_cg_riluk_kk COMMAND toolchain_poisson_cg_jacobi
          ${CMAKE_SOURCE_DIR}/input/solvers/cg-riluk-kk.xml WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(toolchain_poisson_cg_chebyshev toolchain_poisson_gmres_ilut toolchain_poisson_cg_riluk_kk PROPERTIES
+add_test(NAME toolchain_poisson_cg_muelu COMMAND toolchain_poisson_cg_jacobi
+         ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu.xml WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(toolchain_poisson_cg_chebyshev toolchain_poisson_gmres_ilut toolchain_poisson_cg_riluk_kk
+                     toolchain_poisson_cg_muelu PROPERTIES
                      LABELS "unit;toolchain" ENVIRONMENT "${MPSFLOW_TEST_ENV}" TIMEOUT 300)
 
 # ---------------------------------------------------------------- case runs and their checks
@@ -238,6 +241,35 @@ add_test(NAME chebyshev_bound_tank_same COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE
 set_tests_properties(chebyshev_bound_tank_same PROPERTIES
                      FIXTURES_REQUIRED "chebyshev_bound_tank_cg-jacobi;chebyshev_bound_tank_cg-chebyshev" LABELS verification)
 
+# CG + MueLu smoothed aggregation (input/solvers/cg-muelu.xml; doc/performance.md, "Cost against N"): a new
+# hierarchy every step must give CG + Jacobi's solution (the tank's probe A over 100 steps within 1e-4 of its
+# scale, both to 1e-8), CG must not break down on the coarse dam break through its impact (with MueLu's
+# Chebyshev smoother and its own lambda_max estimates it did at step 64: non-positive p^H A p), and on 2 ranks
+# (uncoupled aggregation per rank; Amesos2's KLU2 as the coarse solver failed there) the same solution to the
+# PPE tolerance.
+add_test(NAME muelu_tank COMMAND mpsflow ${tank3} "--set" "Time/End Time=0.1" "--set" "Output/Snapshot Interval=0"
+         --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu.xml --set Output/Directory=out/muelu_tank
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(muelu_tank PROPERTIES FIXTURES_SETUP muelu_tank LABELS verification
+                     ENVIRONMENT "${MPSFLOW_TEST_ENV}" TIMEOUT 300)
+add_test(NAME muelu_tank_same COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/compare_runs.py
+         out/chebyshev_bound_tank_cg-jacobi out/muelu_tank --steps 100 --probe-tol 1e-4
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(muelu_tank_same PROPERTIES FIXTURES_REQUIRED "chebyshev_bound_tank_cg-jacobi;muelu_tank"
+                     LABELS verification)
+add_test(NAME muelu_dam_break COMMAND mpsflow ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml
+         --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml --scheme ${schemes}/cmps-hs-hl.xml
+         --set Scheme/Collision/Enabled=true "--set" "Time/End Time=0.5" "--set" "Output/Snapshot Interval=0"
+         --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu.xml
+         "--set" "Linear Solver/Solver Parameters/Convergence Tolerance=1e-6" --set Output/Directory=out/muelu_dam_break
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(muelu_dam_break PROPERTIES LABELS verification ENVIRONMENT "${MPSFLOW_TEST_ENV}" TIMEOUT 600)
+add_test(NAME input_rejects_unknown_muelu_parameter COMMAND mpsflow ${tank3} --solver
+         ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu.xml "--set" "Linear Solver/Preconditioner Parameters/smoother: typo=1"
+         --set Output/Directory=out/muelu_reject WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(input_rejects_unknown_muelu_parameter PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION "refuse these settings.*MueLu.*smoother: typo")
+
 # ---------------------------------------------------------------- verification: SPHERIC Test 2, coarse
 # The P1 windows are each scheme's, from an ensemble of five seeded perturbed starts
 # (bash scripts/spheric_ensemble.sh SCHEME 5 coarse --set Scheme/Collision/Enabled=true; doc/validation.md):
@@ -368,6 +400,11 @@ set_tests_properties(mpi_signal_stops_every_rank PROPERTIES LABELS "unit;mpi" EN
 # another preconditioner, hence other iterates, but the same solution to the PPE tolerance (first 50 steps).
 mpsflow_mpi_case_test(NAME mpi_excited_tank_3d_riluk RANKS 1 2
   ARGS ${tank3} --scheme ${schemes}/cmps-hs-hl.xml --overlay ${lattice} --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-riluk-kk.xml
+       "--set" "Time/End Time=0.05" "--set" "Output/Snapshot Interval=0"
+  CHECK "scripts/check_hydrostatic.py @RUN@ --until 0.05 --max-rms 0.05 --no-plot")
+
+mpsflow_mpi_case_test(NAME mpi_excited_tank_3d_muelu RANKS 1 2
+  ARGS ${tank3} --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu.xml
        "--set" "Time/End Time=0.05" "--set" "Output/Snapshot Interval=0"
   CHECK "scripts/check_hydrostatic.py @RUN@ --until 0.05 --max-rms 0.05 --no-plot")
 

@@ -6,6 +6,7 @@
 #include <BelosTpetraAdapter.hpp>
 #include <Ifpack2_Factory.hpp>
 #include <Kokkos_Timer.hpp>
+#include <MueLu_CreateTpetraPreconditioner.hpp>
 #include <Teuchos_StandardParameterEntryValidators.hpp>
 #include <algorithm>
 #include <cstring>
@@ -35,6 +36,10 @@ bool is_local_factorization(const std::string& name) {
   return name == "RILUK" || name == "ILUT" || name == "RBILUK" || name == "FAST_ILU" || name == "FAST_IC" ||
          name == "FAST_ILDL";
 }
+
+/// The one preconditioner that is not Ifpack2's: MueLu's algebraic multigrid, its "Preconditioner Parameters"
+/// being MueLu's own parameter list (multigrid algorithm, smoother, coarse solver, ...).
+const char* const kMueLu = "MueLu";
 }  // namespace
 
 LinearSolver::~LinearSolver() = default;
@@ -49,8 +54,9 @@ RCP<const ParameterList> LinearSolver::getValidParameters() {
   valid->sublist("Solver Parameters", false,
                  "passed to the Belos solver as they are (Convergence Tolerance, Maximum Iterations, ...)");
   valid->set("Preconditioner", "RELAXATION",
-             "Ifpack2::Factory name (RELAXATION, CHEBYSHEV, RILUK, ILUT, ...) or none");
-  valid->sublist("Preconditioner Parameters", false, "passed to the Ifpack2 preconditioner as they are");
+             "Ifpack2::Factory name (RELAXATION, CHEBYSHEV, RILUK, ILUT, ...), MueLu (algebraic multigrid) or none");
+  valid->sublist("Preconditioner Parameters", false,
+                 "passed to the Ifpack2 preconditioner (or to MueLu) as they are");
   valid->set("Preconditioner Side", "left", "apply the preconditioner on the left or the right",
              rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("left", "right"))));
   valid->set("Schwarz Overlap", 0,
@@ -79,7 +85,10 @@ LinearSolver::LinearSolver(RCP<const Teuchos::Comm<int>> comm, ParameterList& li
   sp.get("Convergence Tolerance", 1.0e-8);
   sp.get("Maximum Iterations", 2000);
   impl_->solver_params = rcp(new ParameterList(sp));
-  impl_->preconditioner_params = rcp(new ParameterList(list.sublist("Preconditioner Parameters")));
+  ParameterList& pp = list.sublist("Preconditioner Parameters");
+  // MueLu prints its hierarchy at every set-up unless told otherwise: once a step would bury the run's log.
+  if (impl_->preconditioner_name == kMueLu) pp.get("verbosity", std::string("none"));
+  impl_->preconditioner_params = rcp(new ParameterList(pp));
 
   Belos::SolverFactory<Scalar, MultiVector, Operator> factory;
   if (!factory.isSupported(impl_->solver_name)) {
@@ -92,12 +101,12 @@ LinearSolver::LinearSolver(RCP<const Teuchos::Comm<int>> comm, ParameterList& li
   // Belos fills in every default; keep them so that the run's echoed parameter list shows them.
   sp.setParameters(*impl_->solver->getCurrentParameters());
 
-  if (impl_->preconditioner_name != "none") {
+  if (impl_->preconditioner_name != "none" && impl_->preconditioner_name != kMueLu) {
     Ifpack2::Factory f;
     if (!f.isSupported<RowMatrix>(impl_->preconditioner_name))
       throw std::invalid_argument("Linear Solver: \"Preconditioner\" = \"" + impl_->preconditioner_name +
-                                  "\" is not an Ifpack2 preconditioner (try RELAXATION, CHEBYSHEV, RILUK, ILUT "
-                                  "or none)");
+                                  "\" is not an Ifpack2 preconditioner nor MueLu (try RELAXATION, CHEBYSHEV, "
+                                  "RILUK, ILUT, MueLu or none)");
   }
   check_settings();
 }
@@ -229,7 +238,17 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
 
   timer.reset();
   auto problem = rcp(new Belos::LinearProblem<Scalar, MultiVector, Operator>(matrix, X, B));
-  if (impl_->preconditioner_name != "none") {
+  if (impl_->preconditioner_name == kMueLu) {
+    // A new hierarchy every step: the matrix's rows (the unknowns, in the step's particle order) change from
+    // one step to the next, so neither the aggregates nor the prolongator of the last step fit this matrix.
+    ParameterList muelu(*impl_->preconditioner_params);  // MueLu writes into its list
+    RCP<Operator> op = matrix;
+    RCP<Operator> prec = MueLu::CreateTpetraPreconditioner(op, muelu);
+    if (impl_->left_preconditioner)
+      problem->setLeftPrec(prec);
+    else
+      problem->setRightPrec(prec);
+  } else if (impl_->preconditioner_name != "none") {
     Ifpack2::Factory factory;
     RCP<Ifpack2::Preconditioner<Scalar, LocalOrdinal, GlobalOrdinal, Node>> prec;
     if (distributed && is_local_factorization(impl_->preconditioner_name)) {

@@ -1,11 +1,12 @@
 #pragma once
 /// \file LinearSolver.hpp
-/// \brief Solves A x = b for a local CSR matrix with Belos and an Ifpack2 preconditioner, both named and
-/// tuned in a Teuchos ParameterList ("Linear Solver" sublist or a separate solver XML).
+/// \brief Solves A x = b for a local CSR matrix with Belos and an Ifpack2 or MueLu preconditioner, both named
+/// and tuned in a Teuchos ParameterList ("Linear Solver" sublist or a separate solver XML).
 ///
 /// Lifecycle: the Belos solver is created once from Belos::SolverFactory; each solve wraps the device CSR
 /// in a fill-complete Tpetra::CrsMatrix, creates the preconditioner from Ifpack2::Factory for the new
-/// graph (initialize) and values (compute), and solves from the initial guess in x (warm start).
+/// graph (initialize) and values (compute) or MueLu's hierarchy for the new matrix
+/// (MueLu::CreateTpetraPreconditioner), and solves from the initial guess in x (warm start).
 #include <Teuchos_Comm.hpp>
 #include <Teuchos_ParameterList.hpp>
 #include <Teuchos_RCP.hpp>

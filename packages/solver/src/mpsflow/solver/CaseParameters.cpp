@@ -583,6 +583,17 @@ RCP<ParameterList> parse_xml(const std::string& text, const std::string& source)
 }
 }  // namespace
 
+void merge_overlay(ParameterList& params, const ParameterList& overlay) {
+  const char* const kSolver = "Linear Solver";
+  const char* const kPrec = "Preconditioner";
+  const char* const kPrecParams = "Preconditioner Parameters";
+  const bool switches = overlay.isSublist(kSolver) && overlay.sublist(kSolver).isParameter(kPrec) &&
+                        params.isSublist(kSolver) && params.sublist(kSolver).isParameter(kPrec) &&
+                        !(overlay.sublist(kSolver).getEntry(kPrec) == params.sublist(kSolver).getEntry(kPrec));
+  if (switches && params.sublist(kSolver).isSublist(kPrecParams)) params.sublist(kSolver).remove(kPrecParams);
+  params.setParameters(overlay);
+}
+
 RCP<ParameterList> read_case(const std::string& file) {
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec)) throw std::invalid_argument(file + ": is a directory, not a case file");

@@ -43,4 +43,10 @@ void check_restart_changes(const Teuchos::ParameterList& checkpoint, const Teuch
 /// Reads a case XML; throws naming the file when it cannot be read or parsed.
 Teuchos::RCP<Teuchos::ParameterList> read_case(const std::string& file);
 
+/// Merges an overlay (--solver, --scheme, --overlay) over the case, entry by entry, with one exception: an
+/// overlay that names another "Linear Solver/Preconditioner" than the case brings that preconditioner's
+/// "Preconditioner Parameters" and drops the case's, which belong to the preconditioner it replaces (MueLu
+/// refuses an entry it does not know, e.g. a relaxation's "relaxation: type").
+void merge_overlay(Teuchos::ParameterList& params, const Teuchos::ParameterList& overlay);
+
 }  // namespace mpsflow

@@ -1,0 +1,60 @@
+"""Table and log-log figure of scripts/cost_vs_n.sh's runs: median per step over steps 2.. of each run."""
+import csv, glob, json, os, statistics, sys
+
+root = sys.argv[1]
+rows = []
+for summary in sorted(glob.glob(os.path.join(root, "*", "summary.json"))):
+    d = os.path.dirname(summary)
+    case, d0, preset = os.path.basename(d).split("-", 2)
+    s = json.load(open(summary))
+    steps = list(csv.DictReader(open(os.path.join(d, "steps.csv"))))[1:]  # step 1: first touch, cold guess
+    if not steps:
+        continue
+    med = lambda c: statistics.median(float(r[c]) for r in steps)
+    ok = all(r["ppe_converged"] in ("1", "true") for r in steps)
+    N = s["particles"]["total"]
+    setup = med("t_pinning") + med("t_assembly") + med("t_matrix")
+    rows.append(dict(case=case, d0=float(d0), preset=preset, N=N, unknowns=int(med("unknowns")),
+                     iterations=med("ppe_iterations"), t_preconditioner=med("t_preconditioner"),
+                     t_solve=med("t_solve"), t_setup=setup, t_step=med("t_step"), converged=ok,
+                     status=s.get("status", "?")))
+rows.sort(key=lambda r: (r["case"], r["N"], r["preset"]))
+with open(os.path.join(root, "cost_vs_n.csv"), "w", newline="") as f:
+    w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+    w.writeheader()
+    w.writerows(rows)
+print("| case | d0 [m] | particles | unknowns | preset | PPE it | preconditioner [s] | solve [s] | PPE set-up [s] "
+      "| step [s] | step per particle [us] | solve per unknown [us] |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+for r in rows:
+    flag = "" if r["converged"] else " (not converged)"
+    print("| %s | %g | %d | %d | %s | %g%s | %.4f | %.4f | %.4f | %.4f | %.3f | %.3f |" % (
+        r["case"], r["d0"], r["N"], r["unknowns"], r["preset"], r["iterations"], flag, r["t_preconditioner"],
+        r["t_solve"], r["t_setup"], r["t_step"], 1e6 * r["t_step"] / r["N"],
+        1e6 * (r["t_solve"] + r["t_preconditioner"]) / max(r["unknowns"], 1)))
+try:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError:
+    sys.exit(0)
+cases = sorted({r["case"] for r in rows})
+fig, ax = plt.subplots(2, len(cases), figsize=(5.5 * len(cases), 8), squeeze=False)
+for k, case in enumerate(cases):
+    for preset in sorted({r["preset"] for r in rows}):
+        rs = [r for r in rows if r["case"] == case and r["preset"] == preset]
+        if not rs:
+            continue
+        N = [r["N"] for r in rs]
+        ax[0][k].loglog(N, [1e6 * r["t_step"] / r["N"] for r in rs], "o-", label=preset)
+        ax[1][k].loglog(N, [r["iterations"] for r in rs], "o-", label=preset)
+    ax[0][k].set_title({"tank": "excited tank 3D", "spheric": "SPHERIC Test 2"}.get(case, case))
+    ax[0][k].set_ylabel("whole step per particle [us]")
+    ax[1][k].set_ylabel("PPE iterations per step")
+    for a in ax[:, k]:
+        a.set_xlabel("particles N")
+        a.grid(True, which="both", alpha=0.3)
+        a.legend(fontsize=8)
+fig.tight_layout()
+fig.savefig(os.path.join(root, "cost_vs_n.png"), dpi=110)
+print("figure:", os.path.join(root, "cost_vs_n.png"))
