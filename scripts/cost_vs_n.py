@@ -1,9 +1,14 @@
-"""Table and log-log figure of scripts/cost_vs_n.sh's runs: median per step over steps 2.. of each run."""
+"""Table and log-log figure of scripts/cost_vs_n.sh's runs: median per step over steps 2.. of each run.
+
+  cost_vs_n.py ROOT [MORE_ROOTS...]
+With several roots (repeats of the same runs, e.g. ROOT=out/rep1 ... of scripts/cost_vs_n.sh) each entry is the
+median over the runs found for it, and the "runs" column says how many; the CSV and the figure go to ROOT.
+"""
 import csv, glob, json, os, statistics, sys
 
 root = sys.argv[1]
-rows = []
-for summary in sorted(glob.glob(os.path.join(root, "*", "summary.json"))):
+runs = []
+for summary in sorted(p for r in sys.argv[1:] for p in glob.glob(os.path.join(r, "*", "summary.json"))):
     d = os.path.dirname(summary)
     case, d0, preset = os.path.basename(d).split("-", 2)
     s = json.load(open(summary))
@@ -14,22 +19,32 @@ for summary in sorted(glob.glob(os.path.join(root, "*", "summary.json"))):
     ok = all(r["ppe_converged"] in ("1", "true") for r in steps)
     N = s["particles"]["total"]
     setup = med("t_pinning") + med("t_assembly") + med("t_matrix")
-    rows.append(dict(case=case, d0=float(d0), preset=preset, N=N, unknowns=int(med("unknowns")),
+    runs.append(dict(case=case, d0=float(d0), preset=preset, N=N, unknowns=int(med("unknowns")),
                      iterations=med("ppe_iterations"), t_preconditioner=med("t_preconditioner"),
                      t_solve=med("t_solve"), t_setup=setup, t_step=med("t_step"), converged=ok,
                      status=s.get("status", "?")))
+rows = []
+for key in sorted({(r["case"], r["d0"], r["preset"]) for r in runs}):
+    same = [r for r in runs if (r["case"], r["d0"], r["preset"]) == key]
+    row = dict(same[0])
+    for c in ("iterations", "t_preconditioner", "t_solve", "t_setup", "t_step"):
+        row[c] = statistics.median(r[c] for r in same)
+    row["converged"] = all(r["converged"] for r in same)
+    row["status"] = ",".join(sorted({r["status"] for r in same}))
+    row["runs"] = len(same)
+    rows.append(row)
 rows.sort(key=lambda r: (r["case"], r["N"], r["preset"]))
 with open(os.path.join(root, "cost_vs_n.csv"), "w", newline="") as f:
     w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
     w.writeheader()
     w.writerows(rows)
-print("| case | d0 [m] | particles | unknowns | preset | PPE it | preconditioner [s] | solve [s] | PPE set-up [s] "
+print("| case | d0 [m] | particles | unknowns | preset | runs | PPE it | preconditioner [s] | solve [s] | PPE set-up [s] "
       "| step [s] | step per particle [us] | solve per unknown [us] |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
     flag = "" if r["converged"] else " (not converged)"
-    print("| %s | %g | %d | %d | %s | %g%s | %.4f | %.4f | %.4f | %.4f | %.3f | %.3f |" % (
-        r["case"], r["d0"], r["N"], r["unknowns"], r["preset"], r["iterations"], flag, r["t_preconditioner"],
+    print("| %s | %g | %d | %d | %s | %d | %g%s | %.4f | %.4f | %.4f | %.4f | %.3f | %.3f |" % (
+        r["case"], r["d0"], r["N"], r["unknowns"], r["preset"], r["runs"], r["iterations"], flag, r["t_preconditioner"],
         r["t_solve"], r["t_setup"], r["t_step"], 1e6 * r["t_step"] / r["N"],
         1e6 * (r["t_solve"] + r["t_preconditioner"]) / max(r["unknowns"], 1)))
 try:

@@ -241,7 +241,7 @@ add_test(NAME chebyshev_bound_tank_same COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE
 set_tests_properties(chebyshev_bound_tank_same PROPERTIES
                      FIXTURES_REQUIRED "chebyshev_bound_tank_cg-jacobi;chebyshev_bound_tank_cg-chebyshev" LABELS verification)
 
-# CG + MueLu smoothed aggregation (input/solvers/cg-muelu.xml; doc/performance.md, "Cost against N"): a new
+# CG + MueLu smoothed aggregation (input/solvers/cg-muelu.xml; doc/performance.md, "A multigrid preconditioner (MueLu), and the cost against N"): a new
 # hierarchy every step must give CG + Jacobi's solution (the tank's probe A over 100 steps within 1e-4 of its
 # scale, both to 1e-8), CG must not break down on the coarse dam break through its impact (with MueLu's
 # Chebyshev smoother and its own lambda_max estimates it did at step 64: non-positive p^H A p), and on 2 ranks
