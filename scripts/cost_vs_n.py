@@ -43,6 +43,8 @@ print("| case | d0 [m] | particles | unknowns | preset | runs | PPE it | precond
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
     flag = "" if r["converged"] else " (not converged)"
+    if r["status"] != "completed":  # a run that failed before its last step: its medians are of fewer steps
+        flag += " (%s)" % r["status"].split(":")[0]
     print("| %s | %g | %d | %d | %s | %d | %g%s | %.4f | %.4f | %.4f | %.4f | %.3f | %.3f |" % (
         r["case"], r["d0"], r["N"], r["unknowns"], r["preset"], r["runs"], r["iterations"], flag, r["t_preconditioner"],
         r["t_solve"], r["t_setup"], r["t_step"], 1e6 * r["t_step"] / r["N"],

@@ -7,7 +7,7 @@
        cg-chebyshev.xml), so 0.6 < 2 / lambda_max holds there; below, MueLu's coarse operators carry no such
        bound (doc/performance.md, "A multigrid preconditioner (MueLu), and the cost against N");
      - coarsest level (at most 2000 rows): four sweeps of symmetric Gauss-Seidel, not Amesos2's KLU2, whose direct
-       solve on 2 ranks returned a wrong solution of this matrix (relative residual 1.45, as a one-level MueLu).
+       solve on 2 ranks returned a wrong solution of this matrix (relative residual 1.94, as a one-level MueLu).
      Aggregation uncoupled (within a rank), no repartitioning. The "Preconditioner Parameters" are MueLu's own list
      (MueLu's users guide names every entry). -->
 <ParameterList name="mpsflow">
