@@ -6,6 +6,7 @@
 /// same memory space.
 #include <Kokkos_Core.hpp>
 #include <string>
+#include <utility>
 #include <Tpetra_Details_DefaultTypes.hpp>
 
 namespace mpsflow {
@@ -30,6 +31,39 @@ template <class T>
 View<T> uninitialized_view(const std::string& label, size_t n) {
   return View<T>(Kokkos::view_alloc(Kokkos::WithoutInitializing, label), n);
 }
+
+/// A work array kept from one step to the next. `get(n)` returns exactly n entries (rows, for a rank-2 type
+/// such as double*[3]) at the front of a buffer that is reallocated, without its zero-fill and with 25 %
+/// headroom, only when n exceeds it: a step of about the last step's size allocates nothing, and touches no
+/// fresh page (first-touch page faults do not scale with threads: doc/performance.md). The entries hold what
+/// the last user left; `filled(n, v)` sets them first. A view from `get` is valid until the next `get` of the
+/// same Scratch: give each use in a step its own.
+template <class DataType>
+class Scratch {
+ public:
+  using view_type = View<DataType>;
+  explicit Scratch(std::string label) : label_(std::move(label)) {}
+
+  view_type get(size_t n) {
+    if (buffer_.extent(0) < n) buffer_ = view_type();  // free the old one before the new one is touched
+    if (buffer_.extent(0) < n) buffer_ = view_type(Kokkos::view_alloc(Kokkos::WithoutInitializing, label_), n + n / 4 + 16);
+    if constexpr (view_type::rank == 1)
+      return Kokkos::subview(buffer_, std::make_pair(size_t(0), n));
+    else
+      return Kokkos::subview(buffer_, std::make_pair(size_t(0), n), Kokkos::ALL);
+  }
+  template <class V>
+  view_type filled(size_t n, const V& value) {
+    view_type v = get(n);
+    Kokkos::deep_copy(v, value);
+    return v;
+  }
+  size_t capacity() const { return buffer_.extent(0); }
+
+ private:
+  std::string label_;
+  view_type buffer_;
+};
 
 /// Index of a particle in the local particle set.
 using Index = int;

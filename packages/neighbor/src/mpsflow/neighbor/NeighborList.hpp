@@ -40,7 +40,8 @@ struct CellGrid {
   }
 };
 
-/// Reorders particles by cell and builds neighbour lists. Holds its work arrays between steps.
+/// Reorders particles by cell and builds neighbour lists. Holds its work arrays between steps: a search of
+/// about the last one's size allocates nothing (core/KokkosTypes.hpp, Scratch).
 template <int D>
 class NeighborSearch {
  public:
@@ -53,9 +54,9 @@ class NeighborSearch {
     const Index n = ps.size();
     make_grid(ps, radius);
     compute_cells(ps);
-    View<int*> perm = uninitialized_view<int*>("mpsflow::NeighborSearch::perm", n);  // bucket fills every slot
+    View<int*> perm = perm_.get(n);  // bucket fills every slot
     bucket(n, perm);
-    permute(ps, perm);
+    permute_into_spares(ps, perm);
     compute_cells(ps);
   }
 
@@ -67,13 +68,14 @@ class NeighborSearch {
     const Index n = ps.size();
     make_grid(ps, radius);
     compute_cells(ps);
-    View<int*> sorted = uninitialized_view<int*>("mpsflow::NeighborSearch::sorted", n);  // bucket fills every slot
+    View<int*> sorted = sorted_.get(n);  // bucket fills every slot
     bucket(n, sorted);  // sorted(k): particle in slot k; cells contiguous via cell_start_
     const View<int*> active = active_particles(ps, skip_idle_solids);
 
     NeighborList list;
     list.radius = radius;
-    list.offsets = uninitialized_view<int*>("mpsflow::NeighborList::offsets", n + 1);  // count, then the scan
+    list.offsets = recycle_ ? offsets_.get(n + 1)  // count, then the scan
+                            : uninitialized_view<int*>("mpsflow::NeighborList::offsets", n + 1);
     const auto x = ps.x;
     const auto grid = grid_;
     const auto cell_start = cell_start_;
@@ -124,7 +126,8 @@ class NeighborSearch {
     int total = 0;
     Kokkos::deep_copy(total, Kokkos::subview(offsets, n));
     // Every entry is written below: no zero-fill (a memset of the whole list, and its page faults, each build).
-    list.neighbors = View<int*>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "mpsflow::NeighborList::neighbors"), total);
+    list.neighbors = recycle_ ? neighbors_.get(total)
+                              : uninitialized_view<int*>("mpsflow::NeighborList::neighbors", total);
     auto neighbors = list.neighbors;
     Kokkos::parallel_for("mpsflow::NeighborList::fill", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
       int pos = offsets(i);
@@ -140,6 +143,11 @@ class NeighborSearch {
 
   const CellGrid<D>& grid() const { return grid_; }
 
+  /// With `on`, the list a build() returns shares its storage with the next build's, so that a run's step
+  /// allocates no list: only for a caller that is done with each list before it builds the next (the run's
+  /// step, a Verlet list's candidates). Off by default: each list then owns its views.
+  void recycle_lists(bool on) { recycle_ = on; }
+
   /// Bounds the cell grid to a box (the tank with its solid layers and a margin): particles beyond it fall
   /// into the edge cells. Clamping a coordinate never moves two points further apart in cells, so two
   /// particles closer than the radius still sit in the same or adjacent cells and no pair is missed; but a
@@ -154,14 +162,14 @@ class NeighborSearch {
   }
 
   /// 1 for particles that need a list: all, or (skip_idle_solids) fluid and solids with fluid in their cells.
-  View<int*> active_particles(const ParticleSet<D>& ps, bool skip_idle_solids) const {
+  View<int*> active_particles(const ParticleSet<D>& ps, bool skip_idle_solids) {
     const Index n = ps.size();
-    View<int*> active = uninitialized_view<int*>("mpsflow::NeighborSearch::active", n);  // both branches write all
+    View<int*> active = active_.get(n);  // both branches write all
     if (!skip_idle_solids) {
       Kokkos::deep_copy(active, 1);
       return active;
     }
-    View<int*> fluid_in_cell("mpsflow::NeighborSearch::fluid_in_cell", grid_.num_cells);
+    View<int*> fluid_in_cell = fluid_in_cell_.filled(grid_.num_cells, 0);
     const auto cell = cell_;
     const auto kind = ps.kind;
     const auto x = ps.x;
@@ -218,6 +226,16 @@ class NeighborSearch {
   double bound_lo_[D] = {}, bound_hi_[D] = {};
   View<long long*> cell_;       // cell of each particle
   View<int*> cell_start_;       // first slot of each cell, size num_cells + 1
+  bool recycle_ = false;
+  Scratch<int*> cell_start_buffer_{"mpsflow::NeighborSearch::cell_start"};
+  Scratch<int*> bucket_fill_{"mpsflow::NeighborSearch::bucket_fill"};
+  Scratch<int*> perm_{"mpsflow::NeighborSearch::perm"};
+  Scratch<int*> sorted_{"mpsflow::NeighborSearch::sorted"};
+  Scratch<int*> active_{"mpsflow::NeighborSearch::active"};
+  Scratch<int*> fluid_in_cell_{"mpsflow::NeighborSearch::fluid_in_cell"};
+  Scratch<int*> offsets_{"mpsflow::NeighborList::offsets"};
+  Scratch<int*> neighbors_{"mpsflow::NeighborList::neighbors"};
+  ParticleSet<D> spare_;        // the reordering's targets: the arrays the last reordering left behind
 
   void make_grid(const ParticleSet<D>& ps, double radius) {
     if (!(radius > 0.0)) throw std::invalid_argument("NeighborSearch: radius must be > 0");
@@ -266,7 +284,7 @@ class NeighborSearch {
   /// result is deterministic whatever the thread count.
   void bucket(Index n, View<int*> slot_particle) {
     const long long nc = grid_.num_cells;
-    cell_start_ = View<int*>("mpsflow::NeighborSearch::cell_start", nc + 1);
+    cell_start_ = cell_start_buffer_.filled(nc + 1, 0);
     auto start = cell_start_;
     auto cell = cell_;
     Kokkos::parallel_for("mpsflow::NeighborSearch::bucket_count", RangePolicy(0, n),
@@ -277,7 +295,7 @@ class NeighborSearch {
                             if (final) start(c) = acc;
                             acc += v;
                           });
-    View<int*> fill("mpsflow::NeighborSearch::bucket_fill", nc);
+    View<int*> fill = bucket_fill_.filled(nc, 0);
     Kokkos::parallel_for("mpsflow::NeighborSearch::bucket_place", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       const long long c = cell(i);
       const int s = start(c) + Kokkos::atomic_fetch_add(&fill(c), 1);
@@ -308,6 +326,33 @@ class NeighborSearch {
       }
     });
     view = out;
+  }
+
+  /// out(i) = view(perm(i)) into `spare` (reallocated when its size differs), then the two swap: the old
+  /// arrays are the next reordering's targets, so a reordering of the same size allocates nothing.
+  template <class V, class P>
+  static void gather_into(V& view, const P& perm, V& spare) {
+    if (spare.extent(0) != perm.extent(0))  // every row written below
+      spare = V(Kokkos::view_alloc(Kokkos::WithoutInitializing, view.label()), perm.extent(0));
+    const V out = spare;
+    Kokkos::parallel_for("mpsflow::NeighborSearch::permute", RangePolicy(0, perm.extent(0)), KOKKOS_LAMBDA(const int i) {
+      if constexpr (V::rank == 1) {
+        out(i) = view(perm(i));
+      } else {
+        for (size_t k = 0; k < view.extent(1); ++k) out(i, k) = view(perm(i), k);
+      }
+    });
+    std::swap(view, spare);
+  }
+
+  template <class P>
+  void permute_into_spares(ParticleSet<D>& ps, const P& perm) {
+    gather_into(ps.x, perm, spare_.x);
+    gather_into(ps.u, perm, spare_.u);
+    gather_into(ps.p, perm, spare_.p);
+    gather_into(ps.n, perm, spare_.n);
+    gather_into(ps.kind, perm, spare_.kind);
+    gather_into(ps.id, perm, spare_.id);
   }
 
   template <class P>

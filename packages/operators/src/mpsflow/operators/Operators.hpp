@@ -354,7 +354,7 @@ class Operators {
   /// offset scale included; the ghosts' values come from their owners through the ghost refresh.
   OffsetCoupling<D> offset_coupling(const ParticleSet<D>& ps, const NeighborList& nl, bool solid_flux) const {
     OffsetCoupling<D> oc;
-    for (int k = 0; k < D; ++k) oc.g[k] = uninitialized_view<double*>("mpsflow::Operators::offset_g", ps.size());
+    for (int k = 0; k < D; ++k) oc.g[k] = offset_g_[k].get(ps.size());
     for (int k = D; k < 3; ++k) oc.g[k] = oc.g[0];
     oc.pair = source_coefficient(solid_flux);
     const auto x = ps.x;
@@ -410,7 +410,7 @@ class Operators {
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
     const auto u = ps.u;
-    View<double* [D]> du("mpsflow::Operators::collision_du", ps.size());
+    View<double* [D]> du = collision_du_.filled(ps.size(), 0.0);
     const double d2_fluid = fluid_distance * fluid_distance, d2_solid = solid_distance * solid_distance;
     const double e = restitution;
     Kokkos::parallel_for("mpsflow::Operators::collide", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
@@ -446,7 +446,7 @@ class Operators {
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
     const auto u = ps.u;
-    View<double* [D]> du("mpsflow::Operators::stabilization_du", ps.size());
+    View<double* [D]> du = stabilization_du_.filled(ps.size(), 0.0);
     const double d2 = distance * distance;
     Kokkos::parallel_for("mpsflow::Operators::stabilize", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       if (kind(i) != kind_id(Kind::Fluid)) return;
@@ -488,8 +488,8 @@ class Operators {
     const double re = scheme_.re_gradient;
     const double scale = double(D) / c_.n0_gradient;
     const double max_condition = scheme_.gc_max_condition;  // velocity-gradient correction and its fallback
-    View<double* [D]> dr("mpsflow::Operators::shift_dr", ps.size());
-    View<double* [D]> du("mpsflow::Operators::shift_du", ps.size());
+    View<double* [D]> dr = shift_dr_.filled(ps.size(), 0.0);
+    View<double* [D]> du = shift_du_.filled(ps.size(), 0.0);
     Kokkos::parallel_for("mpsflow::Operators::shift", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       if (kind(i) != kind_id(Kind::Fluid)) return;
       double gc[3] = {0, 0, 0}, gf[3] = {0, 0, 0}, gu[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
@@ -591,7 +591,7 @@ class Operators {
     // The local minima serve the standard and local-minimum models only: CMPS takes one reference.
     View<double*> pmin;
     if (scheme_.gradient == GradientModel::Standard || scheme_.gradient == GradientModel::CMPSLocalMin) {
-      pmin = View<double*>("mpsflow::Operators::pmin", ps.size());
+      pmin = pmin_.filled(ps.size(), 0.0);
       pressure_minimum(ps, p, nl, scheme_.pmin_fluid_only ? (mask & kFluidOnly) : mask, pmin);
       if (ghost_refresh_) ghost_refresh_(pmin);  // the local-minimum model reads its neighbours' pmin_j
     }
@@ -680,6 +680,15 @@ class Operators {
   OperatorConstants c_;
   std::function<double(double)> global_min_;
   std::function<void(const View<double*>&)> ghost_refresh_;
+  // Work arrays kept from step to step (Scratch): a step allocates none of them.
+  mutable Scratch<double* [D]> collision_du_{"mpsflow::Operators::collision_du"};
+  mutable Scratch<double* [D]> stabilization_du_{"mpsflow::Operators::stabilization_du"};
+  mutable Scratch<double* [D]> shift_dr_{"mpsflow::Operators::shift_dr"};
+  mutable Scratch<double* [D]> shift_du_{"mpsflow::Operators::shift_du"};
+  mutable Scratch<double*> pmin_{"mpsflow::Operators::pmin"};
+  mutable Scratch<double*> offset_g_[3] = {Scratch<double*>("mpsflow::Operators::offset_g0"),
+                                           Scratch<double*>("mpsflow::Operators::offset_g1"),
+                                           Scratch<double*>("mpsflow::Operators::offset_g2")};
 
  public:
   /// Several ranks: the reduction that makes a per-rank minimum (the CMPS "minimum" reference) global, and the

@@ -39,6 +39,32 @@ struct PressureSystem {
   View<double*> dirichlet_value;  ///< per particle, p of a Dirichlet particle; empty: every Dirichlet p is 0
 };
 
+/// The PPE's work arrays, kept from step to step (issue 13: no allocation in the step's hot path). A run holds
+/// one and passes it to every call; the views a call returns (roles, the system) live in its buffers and are
+/// overwritten by the next step's call. Without one, each call allocates its own.
+struct PressureWorkspace {
+  Scratch<int*> role{"mpsflow::PPE::role"};
+  // cluster search
+  Scratch<int*> label{"mpsflow::PPE::cluster_label"};
+  Scratch<int*> touches{"mpsflow::PPE::touches_dirichlet"};
+  Scratch<int*> coupled_count{"mpsflow::PPE::cluster_count"};
+  Scratch<int*> coupled_start{"mpsflow::PPE::cluster_start"};
+  Scratch<int*> coupled{"mpsflow::PPE::cluster_coupled"};
+  Scratch<int*> has_dirichlet{"mpsflow::PPE::cluster_has_dirichlet"};
+  Scratch<double*> lowest_id{"mpsflow::PPE::cluster_lowest_id"};
+  Scratch<double*> touch{"mpsflow::PPE::cluster_touch"};
+  Scratch<double*> lent_id{"mpsflow::PPE::lent_id"};
+  Scratch<double*> lent_touch{"mpsflow::PPE::lent_touch"};
+  // assembly
+  Scratch<int*> row_of_particle{"mpsflow::PPE::row_of_particle"};
+  Scratch<int*> particle_of_row{"mpsflow::PPE::particle_of_row"};
+  Scratch<size_t*> row_ptr{"mpsflow::PPE::row_ptr"};
+  Scratch<LocalOrdinal*> col_ind{"mpsflow::PPE::col_ind"};
+  Scratch<double*> values{"mpsflow::PPE::values"};
+  Scratch<double*> b{"mpsflow::PPE::b"};
+  Scratch<double*> x{"mpsflow::PPE::x"};
+};
+
 template <int D>
 class PressurePoisson {
  public:
@@ -47,8 +73,9 @@ class PressurePoisson {
   /// With `count` (neighbour counts, not empty), a particle with count < count_threshold is Dirichlet too.
   static View<int*> classify(const ParticleSet<D>& ps, const View<double*>& n_star, double threshold,
                              bool walls_in_ppe = true, const View<int*>& count = View<int*>(),
-                             double count_threshold = 0.0) {
-    View<int*> role("mpsflow::PPE::role", ps.size());
+                             double count_threshold = 0.0, PressureWorkspace* ws = nullptr) {
+    PressureWorkspace local;
+    View<int*> role = (ws ? *ws : local).role.get(ps.size());  // every entry written below
     const auto kind = ps.kind;
     const bool by_count = count.extent(0) > 0;
     Kokkos::parallel_for("mpsflow::PPE::classify", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
@@ -65,7 +92,7 @@ class PressurePoisson {
   /// index of i's cluster (-1 for a non-unknown), touches(i) = 1 where i has a Dirichlet neighbour. Returns the
   /// sweeps taken.
   static int label_clusters(const ParticleSet<D>& ps, const NeighborList& nl, const LaplacianCoefficient& a_of,
-                            const View<int*>& role, View<int*> label, View<int*> touches) {
+                            const View<int*>& role, View<int*> label, View<int*> touches, PressureWorkspace& ws) {
     const Index n = ps.size();
     const auto x = ps.x;
     const auto off = nl.offsets;
@@ -74,7 +101,7 @@ class PressurePoisson {
     // One pass over the pairs: each unknown's coupled unknown neighbours (a(r) > 0) into a compact list, and
     // whether it touches a Dirichlet particle. The sweeps then read only that list: no distance, no role test.
     // Without the zero-fill: every entry that is read is written first (count(n) is never read).
-    View<int*> count = uninitialized_view<int*>("mpsflow::PPE::cluster_count", n + 1);
+    View<int*> count = ws.coupled_count.get(n + 1);
     Kokkos::parallel_for("mpsflow::PPE::cluster_init", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       label(i) = role(i) == U ? i : -1;
       int t = 0, c = 0;
@@ -90,7 +117,7 @@ class PressurePoisson {
       touches(i) = t;
       count(i) = c;
     });
-    View<int*> start = uninitialized_view<int*>("mpsflow::PPE::cluster_start", n + 1);
+    View<int*> start = ws.coupled_start.get(n + 1);
     Kokkos::parallel_scan("mpsflow::PPE::cluster_scan", RangePolicy(0, n + 1),
                           KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
                             const int v = i < n ? count(i) : 0;
@@ -99,7 +126,7 @@ class PressurePoisson {
                           });
     int total = 0;
     Kokkos::deep_copy(total, Kokkos::subview(start, n));
-    View<int*> coupled = uninitialized_view<int*>("mpsflow::PPE::cluster_coupled", total);
+    View<int*> coupled = ws.coupled.get(total);
     Kokkos::parallel_for("mpsflow::PPE::cluster_fill", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       if (role(i) != U) return;
       int s = start(i);
@@ -144,13 +171,15 @@ class PressurePoisson {
   /// Dirichlet particle, turns its lowest-index particle into a Dirichlet particle (p = 0), which makes
   /// the matrix nonsingular and leaves it symmetric. Returns the number of clusters pinned.
   static int pin_isolated_clusters(const ParticleSet<D>& ps, const NeighborList& nl, const LaplacianCoefficient& a_of,
-                                   View<int*> role, int* sweeps_out = nullptr) {
+                                   View<int*> role, int* sweeps_out = nullptr, PressureWorkspace* ws = nullptr) {
     const Index n = ps.size();
-    View<int*> label("mpsflow::PPE::cluster_label", n);
-    View<int*> touches("mpsflow::PPE::touches_dirichlet", n);
+    PressureWorkspace local;
+    PressureWorkspace& w = ws ? *ws : local;
+    View<int*> label = w.label.get(n);      // label_clusters writes every entry
+    View<int*> touches = w.touches.get(n);  // and these
     const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
-    const int sweeps = label_clusters(ps, nl, a_of, role, label, touches);
-    View<int*> has_dirichlet("mpsflow::PPE::cluster_has_dirichlet", n);
+    const int sweeps = label_clusters(ps, nl, a_of, role, label, touches, w);
+    View<int*> has_dirichlet = w.has_dirichlet.filled(n, 0);
     Kokkos::parallel_for("mpsflow::PPE::cluster_dirichlet", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       if (role(i) == U && touches(i)) Kokkos::atomic_fetch_max(&has_dirichlet(label(i)), 1);
     });
@@ -183,18 +212,19 @@ class PressurePoisson {
   static int pin_isolated_clusters_across_ranks(const ParticleSet<D>& ps, const NeighborList& nl,
                                                 const LaplacianCoefficient& a_of, View<int*> role, MPI_Comm comm,
                                                 const Refresh& refresh, int* rounds_out = nullptr,
-                                                int* sweeps_out = nullptr) {
+                                                int* sweeps_out = nullptr, PressureWorkspace* ws = nullptr) {
     const Index n = ps.size(), owned = ps.num_owned;
-    View<int*> cluster = uninitialized_view<int*>("mpsflow::PPE::local_cluster", n);  // label_clusters writes all
-    View<int*> touches = uninitialized_view<int*>("mpsflow::PPE::touches_dirichlet", n);
-    const int sweeps = label_clusters(ps, nl, a_of, role, cluster, touches);
+    PressureWorkspace local;
+    PressureWorkspace& w = ws ? *ws : local;
+    View<int*> cluster = w.label.get(n);    // label_clusters writes all
+    View<int*> touches = w.touches.get(n);
+    const int sweeps = label_clusters(ps, nl, a_of, role, cluster, touches, w);
     if (sweeps_out) *sweeps_out = sweeps;
     const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
     const double none = 1e300;
     // Per local cluster, at its representative (its lowest local index): lowest global id, any touch.
-    View<double*> cl = uninitialized_view<double*>("mpsflow::PPE::cluster_lowest_id", n);  // filled below
-    View<double*> ct("mpsflow::PPE::cluster_touch", n);
-    Kokkos::deep_copy(cl, none);
+    View<double*> cl = w.lowest_id.filled(n, none);
+    View<double*> ct = w.touch.filled(n, 0.0);
     const auto id = ps.id;
     Kokkos::parallel_for("mpsflow::PPE::cluster_values", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       if (role(i) != U) return;
@@ -203,8 +233,8 @@ class PressurePoisson {
       if (touches(i)) Kokkos::atomic_fetch_max(&ct(cluster(i)), 1.0);
     });
     // Lent values: the owned entries from cluster_lend, the ghosts' from refresh; nothing else is read.
-    View<double*> pl = uninitialized_view<double*>("mpsflow::PPE::lent_id", n);
-    View<double*> pt = uninitialized_view<double*>("mpsflow::PPE::lent_touch", n);
+    View<double*> pl = w.lent_id.get(n);
+    View<double*> pt = w.lent_touch.get(n);
     int rounds = 0;
     for (;;) {
       ++rounds;
@@ -256,7 +286,10 @@ class PressurePoisson {
                                  const View<int*>& role, const View<double*>& rhs,
                                  const View<double*>& ghost_row_gid = View<double*>(),
                                  GlobalOrdinal row_gid_offset = 0,
-                                 const View<double*>& dirichlet_value = View<double*>()) {
+                                 const View<double*>& dirichlet_value = View<double*>(),
+                                 PressureWorkspace* ws = nullptr) {
+    PressureWorkspace local;
+    PressureWorkspace& w = ws ? *ws : local;
     PressureSystem sys;
     sys.dirichlet_value = dirichlet_value;
     const bool has_value = dirichlet_value.extent(0) > 0;
@@ -264,8 +297,8 @@ class PressurePoisson {
     const Index n = ps.size();
     const Index owned = ps.num_owned;
     const int U = role_id(PressureRole::Unknown), X = role_id(PressureRole::Excluded);
-    // Work arrays below are allocated without their zero-fill: each kernel that follows writes every entry.
-    sys.row_of_particle = uninitialized_view<int*>("mpsflow::PPE::row_of_particle", n);
+    // Work arrays below come without a zero-fill (the workspace's buffers): each kernel that follows writes every entry.
+    sys.row_of_particle = w.row_of_particle.get(n);
     auto row_of = sys.row_of_particle;
     int num_rows = 0, num_dirichlet = 0;
     // Owned unknowns number 0..m-1 (rows); ghost unknowns m, m+1, ... (columns only). row_of is the local
@@ -304,7 +337,7 @@ class PressurePoisson {
                             num_dirichlet);
     sys.num_unknowns = num_rows;
     sys.num_dirichlet = num_dirichlet;
-    sys.particle_of_row = uninitialized_view<int*>("mpsflow::PPE::particle_of_row", num_rows);
+    sys.particle_of_row = w.particle_of_row.get(num_rows);
     auto particle_of = sys.particle_of_row;
     Kokkos::parallel_for("mpsflow::PPE::invert_numbering", RangePolicy(0, owned), KOKKOS_LAMBDA(const int i) {
       if (row_of(i) >= 0) particle_of(row_of(i)) = i;
@@ -313,7 +346,7 @@ class PressurePoisson {
     const auto x = ps.x;
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
-    View<size_t*> row_ptr = uninitialized_view<size_t*>("mpsflow::PPE::row_ptr", num_rows + 1);
+    View<size_t*> row_ptr = w.row_ptr.get(num_rows + 1);
     Kokkos::parallel_for("mpsflow::PPE::count", RangePolicy(0, num_rows), KOKKOS_LAMBDA(const int r) {
       const int i = particle_of(r);
       size_t c = 1;
@@ -332,10 +365,10 @@ class PressurePoisson {
                           });
     size_t nnz = 0;
     Kokkos::deep_copy(nnz, Kokkos::subview(row_ptr, num_rows));
-    View<LocalOrdinal*> col = uninitialized_view<LocalOrdinal*>("mpsflow::PPE::col_ind", nnz);
-    View<double*> val = uninitialized_view<double*>("mpsflow::PPE::values", nnz);
-    sys.b = uninitialized_view<double*>("mpsflow::PPE::b", num_rows);
-    sys.x = uninitialized_view<double*>("mpsflow::PPE::x", num_rows);
+    View<LocalOrdinal*> col = w.col_ind.get(nnz);
+    View<double*> val = w.values.get(nnz);
+    sys.b = w.b.get(num_rows);
+    sys.x = w.x.get(num_rows);
     auto b = sys.b;
     auto x0 = sys.x;
     const auto p = ps.p;

@@ -114,6 +114,12 @@ struct Simulation<D>::Impl {
   View<double*> rhs;
   LinearSolver::Result last_solve;
   PressureSystem last_system;
+  PressureWorkspace ppe_workspace;  ///< the PPE's work arrays, reused step after step
+  // The step's other work arrays, for the options that need them (viscosity, the neighbour-count rule,
+  // hydrostatic surface pressure), reused likewise.
+  Scratch<double* [D]> viscous_acc_buffer{"mpsflow::Simulation::acc"};
+  Scratch<int*> neighbor_count_buffer{"mpsflow::Simulation::neighbor_count"};
+  Scratch<double*> surface_value_buffer{"mpsflow::Simulation::surface_pressure"};
 
   void setup(RCP<const Teuchos::Comm<int>> comm);
   /// Migration, repartition, reordering and ghosts within `halo` at the current positions
@@ -193,6 +199,7 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
     grid_hi[k] = scene.tank_lo[k] + scene.tank_size[k] + margin;
   }
   search.bound_to(grid_lo, grid_hi);
+  search.recycle_lists(true);  // each step's list (or a Verlet list's candidates) is done with before the next build
   checkpoint_interval = out.get<double>("Checkpoint Interval");
   checkpoint_wall_seconds = 60.0 * out.get<double>("Checkpoint Wall Interval");
   checkpoints_kept = out.get<int>("Checkpoints Kept");
@@ -337,7 +344,7 @@ void Simulation<D>::Impl::advance(double dt) {
     phase.enter("mpsflow::step::viscosity");
     const NeighborList nl = neighbor_lists(true);  // at r^n: reorder for them whatever the interval
     if (verify_lists) verify(nl);
-    acc = View<double* [D]>("mpsflow::Simulation::acc", ps.size());  // in the order of the lists
+    acc = viscous_acc_buffer.filled(ps.size(), 0.0);  // in the order of the lists
     timers.charge(Component::Neighbor);
     ops->add_viscous_acceleration(ps, nl, acc);
   }
@@ -367,13 +374,13 @@ void Simulation<D>::Impl::advance(double dt) {
   const auto& c = ops->constants();
   View<int*> count;  // Free Surface Neighbor Ratio: the neighbour counts (a ghost's from its owner)
   if (scheme.neighbor_beta > 0.0) {
-    count = View<int*>("mpsflow::Simulation::neighbor_count", n);
+    count = neighbor_count_buffer.filled(n, 0);
     ops->neighbor_count(ps, nl, count);
     domain->refresh(ps, count);
   }
   View<int*> role =  // a ghost's role from its owner's n* (and count): its owner's role
       PressurePoisson<D>::classify(ps, ps.n, scheme.beta * c.n0_number_density, scheme.walls_in_ppe, count,
-                                   scheme.neighbor_beta * c.count0_number_density);
+                                   scheme.neighbor_beta * c.count0_number_density, &ppe_workspace);
 
   // 3. source: b = -s with A = -L
   phase.enter("mpsflow::step::source");
@@ -407,7 +414,7 @@ void Simulation<D>::Impl::advance(double dt) {
   long long row_offset = 0;
   // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
   const int pinned = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
-      ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds, &sweeps);
+      ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds, &sweeps, &ppe_workspace);
   timers.charge(Component::Pinning);
   if (nranks > 1) {
     domain->refresh(ps, role);  // the pinned particle's ghosts are Dirichlet too
@@ -417,12 +424,12 @@ void Simulation<D>::Impl::advance(double dt) {
   phase.enter("mpsflow::step::ppe_assembly");
   View<double*> surface_value;  // Free Surface Pressure = hydrostatic: the Dirichlet particles' own p
   if (scheme.surface_pressure_hydrostatic) {
-    surface_value = View<double*>("mpsflow::Simulation::surface_pressure", n);
+    surface_value = surface_value_buffer.filled(n, 0.0);
     ops->surface_dirichlet_pressure(ps, nl, ps.n, g, rho, surface_value);
     refresh(surface_value);  // a ghost Dirichlet neighbour's value, from its owner
   }
   PressureSystem sys =
-      PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value);
+      PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value, &ppe_workspace);
   if (scheme.cmps_offset_in_ppe)  // what CMPS's term 2 p_i G_i does to the source, in the matrix
     PressurePoisson<D>::add_offset_coupling(sys, ps, nl, ops->offset_coupling(ps, nl, !scheme.walls_in_ppe), role);
   sys.pinned_clusters = pinned;
