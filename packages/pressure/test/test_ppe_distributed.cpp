@@ -151,17 +151,24 @@ void run(LaplacianModel lap, bool closed) {
   dec.refresh(ps.n, ps.num_owned);  // a ghost's own neighbours reach beyond the halo: its owner's value
   View<int*> role = PressurePoisson<D>::classify(ps, ps.n, threshold, false);
   test::check_all_ranks(sync_ghost_roles(dec, ps, role), what + "every ghost's role from its refreshed number density is its owner's");
+  // The run's order: global rows (owned unknowns in index order after this rank's offset; ghosts learn theirs
+  // from their owners), the system, the cluster search on its couplings, and a second assembly after a pin.
+  auto refresh = [&](const View<double*>& v) { dec.refresh(v, ps.num_owned); };
+  auto assemble = [&]() {
+    View<double*> gid;
+    const long long offset = PressurePoisson<D>::number_rows_across_ranks(ps, role, MPI_COMM_WORLD, refresh, gid);
+    return PressurePoisson<D>::assemble(ps, nl, a, role, source(ps), gid, offset);
+  };
+  PressureSystem sys = assemble();
   int rounds = 0;
-  const int pinned_n = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
-      ps, nl, a, role, MPI_COMM_WORLD, [&](const View<double*>& v) { dec.refresh(v, ps.num_owned); }, &rounds);
+  const int pinned_n =
+      PressurePoisson<D>::pin_isolated_clusters_of_system(sys, ps, role, MPI_COMM_WORLD, refresh, &rounds);
   test::check_all_ranks(pinned_n == pinned, what + std::to_string(pinned_n) + " cluster(s) pinned across the ranks (" +
                                     std::to_string(rounds) + " rounds), as on one rank");
-  sync_ghost_roles(dec, ps, role);  // the pinned particle's ghosts are Dirichlet too
-  // Global rows: owned unknowns in index order after this rank's offset; ghosts learn theirs from owners.
-  View<double*> gid;
-  const long long offset = PressurePoisson<D>::number_rows_across_ranks(
-      ps, role, MPI_COMM_WORLD, [&](const View<double*>& v) { dec.refresh(v, ps.num_owned); }, gid);
-  PressureSystem sys = PressurePoisson<D>::assemble(ps, nl, a, role, source(ps), gid, offset);
+  if (pinned_n > 0) {
+    sync_ghost_roles(dec, ps, role);  // the pinned particle's ghosts are Dirichlet too
+    sys = assemble();
+  }
   const RowsById rows = rows_by_id(sys, ps.id, ps.size());
   bool same_rows = true;
   double worst = 0.0;

@@ -104,6 +104,64 @@ Teuchos::ParameterList cg_jacobi(double tol) {
   return list;
 }
 
+bool same_roles(const View<int*>& a, const View<int*>& b) {
+  auto ha = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), a);
+  auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b);
+  if (ha.extent(0) != hb.extent(0)) return false;
+  for (size_t i = 0; i < ha.extent(0); ++i)
+    if (ha(i) != hb(i)) return false;
+  return true;
+}
+
+/// Many clusters: a closed full tank (every fluid particle an unknown, walls extrapolated) thinned at random -
+/// a share of the unknowns excluded, 2 % made Dirichlet - so that the fluid falls apart into clusters of every
+/// size, some touching a Dirichlet particle and some not. The search on the assembled system must pin exactly
+/// the particles the pair-by-pair reference pins.
+template <int D>
+void fragmented_clusters(double excluded_share) {
+  const std::string what = std::to_string(D) + "D closed tank, " + test::str(excluded_share) + " of the unknowns excluded";
+  SceneDescription s;
+  s.d0 = 0.1;
+  const double L = D == 3 ? 1.6 : 4.0;
+  s.tank_size = {L, L, D == 3 ? L : 0.0};
+  s.open_top = false;
+  s.water.push_back({{0, 0, 0}, {L, L, D == 3 ? L : 0}, "Scene/Water"});
+  Scheme sch;
+  sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
+  ParticleSet<D> ps = to_particle_set<D>(build_particles(s, D, sch.max_radius()));
+  Operators<D> ops(sch, s.d0);
+  NeighborSearch<D> search;
+  const NeighborList nl = search.build(ps, sch.max_radius());
+  ops.number_density(ps, nl, ps.n);
+  View<int*> role = PressurePoisson<D>::classify(ps, ps.n, 0.97 * ops.constants().n0_number_density, false);
+  {
+    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
+    std::mt19937 gen(12345);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (size_t i = 0; i < h.extent(0); ++i) {
+      if (h(i) != role_id(PressureRole::Unknown)) continue;
+      const double r = u(gen);
+      if (r < excluded_share) h(i) = role_id(PressureRole::Excluded);
+      else if (r < excluded_share + 0.02) h(i) = role_id(PressureRole::Dirichlet);
+    }
+    Kokkos::deep_copy(role, h);
+  }
+  View<double*> rhs("rhs", ps.size());
+  const auto a = ops.laplacian_coefficient();
+  View<int*> role_sys("role_sys", ps.size());
+  Kokkos::deep_copy(role_sys, role);
+  const int pinned = PressurePoisson<D>::pin_isolated_clusters(ps, nl, a, role);
+  const PressureSystem before = PressurePoisson<D>::assemble(ps, nl, a, role_sys, rhs);
+  int sweeps = 0;
+  const int pinned_sys = PressurePoisson<D>::pin_isolated_clusters_of_system(before, ps, role_sys, MPI_COMM_WORLD,
+                                                                           [](const auto&) {}, nullptr, &sweeps);
+  std::cout << "  " << what << ": " << before.num_unknowns << " unknowns, reference pins " << pinned
+            << ", the system's search " << pinned_sys << " (" << sweeps << " sweeps)\n";
+  test::check(pinned > 5, what + ": the thinning leaves several isolated clusters (" + std::to_string(pinned) + ")");
+  test::check(pinned_sys == pinned && same_roles(role, role_sys),
+              what + ": the search on the assembled system pins exactly the reference's particles");
+}
+
 template <int D>
 void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
   const std::string what = std::to_string(D) + "D " + (closed_and_full ? "closed full tank" : "open tank") +
@@ -132,8 +190,18 @@ void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
     test::check(raw.num_dirichlet == 0, what + ": no particle is Dirichlet by the surface rule");
     test::check(max_row_sum(h) < 1e-12, what + ": before pinning every row sums to zero (A 1 = 0: singular)");
   }
+  View<int*> role_sys("role_sys", ps.size());  // for the run's search, on the assembled system
+  Kokkos::deep_copy(role_sys, role);
   int sweeps = 0;
   const int pinned = PressurePoisson<D>::pin_isolated_clusters(ps, nl, a, role, &sweeps);
+  {
+    const PressureSystem before = PressurePoisson<D>::assemble(ps, nl, a, role_sys, rhs);
+    const int pinned_sys =
+        PressurePoisson<D>::pin_isolated_clusters_of_system(before, ps, role_sys, MPI_COMM_WORLD, [](const auto&) {});
+    test::check(pinned_sys == pinned && same_roles(role, role_sys),
+                what + ": the search on the assembled system pins the reference's particles (" +
+                    std::to_string(pinned_sys) + " cluster(s))");
+  }
   PressureSystem sys = PressurePoisson<D>::assemble(ps, nl, a, role, rhs);
   const HostCsr h = to_host(sys.A);
   std::cout << "  " << what << ": " << sys.num_unknowns << " unknowns, " << sys.num_dirichlet << " Dirichlet, "
@@ -394,5 +462,7 @@ int main(int argc, char** argv) {
   neighbor_count_rule<3>();
   offset_coupling<2>();
   offset_coupling<3>();
+  fragmented_clusters<2>(0.72);
+  fragmented_clusters<3>(0.9);
   return session.result();
 }

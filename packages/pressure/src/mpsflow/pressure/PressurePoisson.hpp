@@ -28,8 +28,9 @@ struct PressureSystem {
   DeviceCsr A;
   View<double*> b;
   View<double*> x;               ///< initial guess (last pressure), then the solution
-  View<int*> row_of_particle;    ///< -1 where the particle is not an unknown
-  View<int*> particle_of_row;
+  View<int*> row_of_particle;    ///< the local column of each particle (rows first, then ghost unknowns), -1 if none
+  View<int*> particle_of_row;    ///< the particle of each local column: the rows, then the ghost unknowns' columns
+  View<int*> touches_dirichlet;  ///< per row: 1 where the row's particle has a Dirichlet neighbour with a(r) > 0
   int num_unknowns = 0;
   int num_dirichlet = 0;
   int pinned_clusters = 0;       ///< clusters with no Dirichlet particle, each pinned at one particle
@@ -58,6 +59,7 @@ struct PressureWorkspace {
   // assembly
   Scratch<int*> row_of_particle{"mpsflow::PPE::row_of_particle"};
   Scratch<int*> particle_of_row{"mpsflow::PPE::particle_of_row"};
+  Scratch<int*> touches_dirichlet{"mpsflow::PPE::touches_dirichlet_row"};
   Scratch<size_t*> row_ptr{"mpsflow::PPE::row_ptr"};
   Scratch<LocalOrdinal*> col_ind{"mpsflow::PPE::col_ind"};
   Scratch<double*> values{"mpsflow::PPE::values"};
@@ -169,7 +171,9 @@ class PressurePoisson {
 
   /// Finds the connected clusters of unknowns (coupled by a(r) > 0) and, for each that touches no
   /// Dirichlet particle, turns its lowest-index particle into a Dirichlet particle (p = 0), which makes
-  /// the matrix nonsingular and leaves it symmetric. Returns the number of clusters pinned.
+  /// the matrix nonsingular and leaves it symmetric. Returns the number of clusters pinned. One rank, pair by
+  /// pair from the neighbour list: the reference that pin_isolated_clusters_of_system (the run's search, on
+  /// the assembled system) is tested against.
   static int pin_isolated_clusters(const ParticleSet<D>& ps, const NeighborList& nl, const LaplacianCoefficient& a_of,
                                    View<int*> role, int* sweeps_out = nullptr, PressureWorkspace* ws = nullptr) {
     const Index n = ps.size();
@@ -195,83 +199,6 @@ class PressurePoisson {
         pinned);
     if (sweeps_out) *sweeps_out = sweeps;
     return pinned;
-  }
-
-  /// Several ranks: the same pinning for clusters that cross rank boundaries, through the ghosts (whose
-  /// roles the caller has made their owners'). Each rank labels the clusters it sees (its owned particles, its
-  /// ghosts, every pair among them: label_clusters, pointer jumping); each local cluster carries the lowest
-  /// global particle id among its members and whether any member touches a Dirichlet particle. Then rounds:
-  /// every owned particle lends its cluster's pair of values to its ghost copies (`refresh`), and each cluster
-  /// takes the lowest id and any touch among its ghosts' values, until no rank changes anything - one round
-  /// per rank boundary a cluster crosses, plus one. A cluster that touches no Dirichlet particle is pinned at
-  /// its lowest-id particle, on that particle's owner. `refresh(v)` brings the owners' values of v to the
-  /// ghosts (collective); `comm` reduces. On one rank (a no-op refresh) it is the one-rank pinning with the
-  /// lowest id in place of the lowest index, so 1 and N ranks pin the same particle. Returns the clusters
-  /// pinned over all ranks; rounds_out gets the rounds.
-  template <class Refresh>
-  static int pin_isolated_clusters_across_ranks(const ParticleSet<D>& ps, const NeighborList& nl,
-                                                const LaplacianCoefficient& a_of, View<int*> role, MPI_Comm comm,
-                                                const Refresh& refresh, int* rounds_out = nullptr,
-                                                int* sweeps_out = nullptr, PressureWorkspace* ws = nullptr) {
-    const Index n = ps.size(), owned = ps.num_owned;
-    PressureWorkspace local;
-    PressureWorkspace& w = ws ? *ws : local;
-    View<int*> cluster = w.label.get(n);    // label_clusters writes all
-    View<int*> touches = w.touches.get(n);
-    const int sweeps = label_clusters(ps, nl, a_of, role, cluster, touches, w);
-    if (sweeps_out) *sweeps_out = sweeps;
-    const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
-    const double none = 1e300;
-    // Per local cluster, at its representative (its lowest local index): lowest global id, any touch.
-    View<double*> cl = w.lowest_id.filled(n, none);
-    View<double*> ct = w.touch.filled(n, 0.0);
-    const auto id = ps.id;
-    Kokkos::parallel_for("mpsflow::PPE::cluster_values", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
-      if (role(i) != U) return;
-      Kokkos::atomic_fetch_min(&cl(cluster(i)), double(id(i)));
-      // A ghost's list misses its neighbours beyond the halo, but a touch it sees is real.
-      if (touches(i)) Kokkos::atomic_fetch_max(&ct(cluster(i)), 1.0);
-    });
-    // Lent values: the owned entries from cluster_lend, the ghosts' from refresh; nothing else is read.
-    View<double*> pl = w.lent_id.get(n);
-    View<double*> pt = w.lent_touch.get(n);
-    int rounds = 0;
-    for (;;) {
-      ++rounds;
-      Kokkos::parallel_for("mpsflow::PPE::cluster_lend", RangePolicy(0, owned), KOKKOS_LAMBDA(const int i) {
-        pl(i) = role(i) == U ? cl(cluster(i)) : none;
-        pt(i) = role(i) == U ? ct(cluster(i)) : 0.0;
-      });
-      refresh(pl);
-      refresh(pt);
-      int changed_here = 0;
-      Kokkos::parallel_reduce(
-          "mpsflow::PPE::cluster_merge", RangePolicy(owned, n),
-          KOKKOS_LAMBDA(const int i, int& c) {
-            if (role(i) != U) return;
-            const int r = cluster(i);
-            if (pl(i) < Kokkos::atomic_fetch_min(&cl(r), pl(i))) ++c;
-            if (pt(i) > Kokkos::atomic_fetch_max(&ct(r), pt(i))) ++c;
-          },
-          changed_here);
-      int changed = 0;
-      MPI_Allreduce(&changed_here, &changed, 1, MPI_INT, MPI_SUM, comm);
-      if (changed == 0) break;
-    }
-    int pinned = 0;
-    Kokkos::parallel_reduce(
-        "mpsflow::PPE::cluster_pin_global", RangePolicy(0, owned),
-        KOKKOS_LAMBDA(const int i, int& c) {
-          if (role(i) == U && ct(cluster(i)) == 0.0 && cl(cluster(i)) == double(id(i))) {
-            role(i) = B;
-            ++c;
-          }
-        },
-        pinned);
-    int all = 0;
-    MPI_Allreduce(&pinned, &all, 1, MPI_INT, MPI_SUM, comm);
-    if (rounds_out) *rounds_out = rounds;
-    return all;
   }
 
   /// Assembles A = -L over the unknowns (Dirichlet neighbours add to the diagonal, and a(r) p_D to b where
@@ -337,9 +264,11 @@ class PressurePoisson {
                             num_dirichlet);
     sys.num_unknowns = num_rows;
     sys.num_dirichlet = num_dirichlet;
-    sys.particle_of_row = w.particle_of_row.get(num_rows);
+    sys.particle_of_row = w.particle_of_row.get(num_rows + num_ghost_cols);
+    sys.touches_dirichlet = w.touches_dirichlet.get(num_rows);
     auto particle_of = sys.particle_of_row;
-    Kokkos::parallel_for("mpsflow::PPE::invert_numbering", RangePolicy(0, owned), KOKKOS_LAMBDA(const int i) {
+    auto touches = sys.touches_dirichlet;
+    Kokkos::parallel_for("mpsflow::PPE::invert_numbering", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       if (row_of(i) >= 0) particle_of(row_of(i)) = i;
     });
 
@@ -377,6 +306,7 @@ class PressurePoisson {
       size_t pos = row_ptr(r);
       const size_t diag_pos = pos++;
       double diag = 0.0, known = 0.0;
+      int touch = 0;
       for (int k = off(i); k < off(i + 1); ++k) {
         const int j = nb(k);
         if (role(j) == X) continue;
@@ -384,6 +314,7 @@ class PressurePoisson {
         const double a = a_of(Kokkos::Experimental::sqrt(dot(d, d)));
         if (a <= 0.0) continue;
         diag += a;
+        touch |= role(j) == B;
         if (has_value && role(j) == B) known += a * dirichlet_value(j);
         if (role(j) == U) {
           col(pos) = row_of(j);
@@ -408,11 +339,116 @@ class PressurePoisson {
       }
       b(r) = rhs(i) + known;
       x0(r) = p(i);
+      touches(r) = touch;
     });
     sys.A.row_ptr = row_ptr;
     sys.A.col_ind = col;
     sys.A.values = val;
     return sys;
+  }
+
+  /// The isolated-cluster search on an assembled system (what the run uses; pin_isolated_clusters is the
+  /// pair-by-pair reference the tests hold it to): the clusters of unknowns are the connected components of
+  /// the matrix's off-diagonal couplings, so the search reads the system's column indices and the rows'
+  /// touches_dirichlet flags, and computes no distance. Labels are local columns (rows, then ghost unknowns):
+  /// every row pulls the lowest label among its columns (and its label's label, pointer jumping) and pushes it
+  /// to them, so a ghost column, which has no row here, is labelled too; the result is the lowest column of
+  /// each component whatever the thread schedule. On several ranks the components' lowest global id and any
+  /// touch are then merged through the ghosts: each owned particle lends its component's pair of values to its ghost copies
+  /// (`refresh`, collective), each component takes the lowest id and any touch among its ghosts' values, and
+  /// rounds repeat until no rank changes anything (one per rank boundary a cluster crosses, plus one; a coupling of two
+  /// particles is a row entry on the rank that owns either, so the merged components are the global ones). A
+  /// cluster that touches no Dirichlet particle is pinned at its lowest-id particle (role := Dirichlet) on that
+  /// particle's owner. Returns the clusters pinned over all ranks; the caller then assembles again (rare: pins
+  /// were needed in 739 of the 1.3 million steps logged under out/ when this was written).
+  template <class Refresh>
+  static int pin_isolated_clusters_of_system(const PressureSystem& sys, const ParticleSet<D>& ps, View<int*> role,
+                                             MPI_Comm comm, const Refresh& refresh, int* rounds_out = nullptr,
+                                             int* sweeps_out = nullptr, PressureWorkspace* ws = nullptr) {
+    PressureWorkspace local;
+    PressureWorkspace& w = ws ? *ws : local;
+    const Index n = ps.size(), owned = ps.num_owned;
+    const int m = sys.num_unknowns;
+    const int columns = int(sys.particle_of_row.extent(0));
+    const auto row_ptr = sys.A.row_ptr;
+    const auto col = sys.A.col_ind;
+    const auto particle_of = sys.particle_of_row;
+    const auto row_of = sys.row_of_particle;
+    const auto touches = sys.touches_dirichlet;
+    View<int*> label = w.label.get(columns);
+    Kokkos::parallel_for("mpsflow::PPE::system_cluster_init", RangePolicy(0, columns),
+                         KOKKOS_LAMBDA(const int c) { label(c) = c; });
+    // Labels only decrease and always name a member of the component, so the sweeps end at its lowest column.
+    int sweeps = 0;
+    for (int changed = 1; changed > 0;) {
+      ++sweeps;
+      changed = 0;
+      Kokkos::parallel_reduce(
+          "mpsflow::PPE::system_cluster_sweep", RangePolicy(0, m),
+          KOKKOS_LAMBDA(const int r, int& c) {
+            int lo = Kokkos::Impl::atomic_load(&label(r));
+            for (size_t k = row_ptr(r); k < row_ptr(r + 1); ++k) {
+              const int lk = Kokkos::Impl::atomic_load(&label(col(k)));
+              if (lk < lo) lo = lk;
+            }
+            const int jump = Kokkos::Impl::atomic_load(&label(lo));
+            if (jump < lo) lo = jump;
+            for (size_t k = row_ptr(r); k < row_ptr(r + 1); ++k)  // the row itself is among its columns
+              if (lo < Kokkos::atomic_fetch_min(&label(col(k)), lo)) ++c;
+          },
+          changed);
+    }
+    if (sweeps_out) *sweeps_out = sweeps;
+    const double none = 1e300;
+    View<double*> cl = w.lowest_id.filled(columns, none);  // per component, at its lowest column
+    View<double*> ct = w.touch.filled(columns, 0.0);
+    const auto id = ps.id;
+    Kokkos::parallel_for("mpsflow::PPE::system_cluster_values", RangePolicy(0, columns), KOKKOS_LAMBDA(const int c) {
+      Kokkos::atomic_fetch_min(&cl(label(c)), double(id(particle_of(c))));
+      if (c < m && touches(c)) Kokkos::atomic_fetch_max(&ct(label(c)), 1.0);  // a ghost's touch: its owner's row
+    });
+    View<double*> pl = w.lent_id.get(n);
+    View<double*> pt = w.lent_touch.get(n);
+    int rounds = 0;
+    for (;;) {
+      ++rounds;
+      Kokkos::parallel_for("mpsflow::PPE::system_cluster_lend", RangePolicy(0, owned), KOKKOS_LAMBDA(const int i) {
+        const int c = row_of(i);
+        pl(i) = c >= 0 ? cl(label(c)) : none;
+        pt(i) = c >= 0 ? ct(label(c)) : 0.0;
+      });
+      refresh(pl);
+      refresh(pt);
+      int changed_here = 0;
+      Kokkos::parallel_reduce(
+          "mpsflow::PPE::system_cluster_merge", RangePolicy(owned, n),
+          KOKKOS_LAMBDA(const int i, int& c) {
+            if (row_of(i) < 0) return;
+            const int r = label(row_of(i));
+            if (pl(i) < Kokkos::atomic_fetch_min(&cl(r), pl(i))) ++c;
+            if (pt(i) > Kokkos::atomic_fetch_max(&ct(r), pt(i))) ++c;
+          },
+          changed_here);
+      int changed = 0;
+      MPI_Allreduce(&changed_here, &changed, 1, MPI_INT, MPI_SUM, comm);
+      if (changed == 0) break;
+    }
+    int pinned = 0;
+    const int B = role_id(PressureRole::Dirichlet);
+    Kokkos::parallel_reduce(
+        "mpsflow::PPE::system_cluster_pin", RangePolicy(0, m),
+        KOKKOS_LAMBDA(const int r, int& c) {
+          const int i = particle_of(r);
+          if (ct(label(r)) == 0.0 && cl(label(r)) == double(id(i))) {
+            role(i) = B;
+            ++c;
+          }
+        },
+        pinned);
+    int all = 0;
+    MPI_Allreduce(&pinned, &all, 1, MPI_INT, MPI_SUM, comm);
+    if (rounds_out) *rounds_out = rounds;
+    return all;
   }
 
   /// Adds CMPS's term to an assembled system (Scheme/CMPS Offset In PPE; doc/theory.md, "The CMPS term in the

@@ -406,36 +406,43 @@ void Simulation<D>::Impl::advance(double dt) {
   }
   timers.charge(Component::Operators);
 
-  // 4. PPE
-  phase.enter("mpsflow::step::ppe_pinning");
-  const LaplacianCoefficient a_of = ops->laplacian_coefficient();
-  int rounds = 0, sweeps = 0;
-  View<double*> row_gid;
-  long long row_offset = 0;
-  // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
-  const int pinned = PressurePoisson<D>::pin_isolated_clusters_across_ranks(
-      ps, nl, a_of, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds, &sweeps, &ppe_workspace);
-  timers.charge(Component::Pinning);
-  if (nranks > 1) {
-    domain->refresh(ps, role);  // the pinned particle's ghosts are Dirichlet too
-    row_offset = PressurePoisson<D>::number_rows_across_ranks(
-        ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, row_gid);
-  }
+  // 4. PPE: the system, then the search for clusters with no Dirichlet particle on its couplings; a cluster
+  // found (rarely) is pinned and the system assembled again, which the pinning's timer and region count.
   phase.enter("mpsflow::step::ppe_assembly");
+  const LaplacianCoefficient a_of = ops->laplacian_coefficient();
   View<double*> surface_value;  // Free Surface Pressure = hydrostatic: the Dirichlet particles' own p
   if (scheme.surface_pressure_hydrostatic) {
     surface_value = surface_value_buffer.filled(n, 0.0);
     ops->surface_dirichlet_pressure(ps, nl, ps.n, g, rho, surface_value);
     refresh(surface_value);  // a ghost Dirichlet neighbour's value, from its owner
   }
-  PressureSystem sys =
-      PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value, &ppe_workspace);
-  if (scheme.cmps_offset_in_ppe)  // what CMPS's term 2 p_i G_i does to the source, in the matrix
-    PressurePoisson<D>::add_offset_coupling(sys, ps, nl, ops->offset_coupling(ps, nl, !scheme.walls_in_ppe), role);
+  auto assemble = [&]() {
+    View<double*> row_gid;
+    long long row_offset = 0;
+    if (nranks > 1)  // global rows: a ghost's from its owner (whose role the ghost carries)
+      row_offset = PressurePoisson<D>::number_rows_across_ranks(
+          ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, row_gid);
+    PressureSystem s =
+        PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value, &ppe_workspace);
+    if (scheme.cmps_offset_in_ppe)  // what CMPS's term 2 p_i G_i does to the source, in the matrix
+      PressurePoisson<D>::add_offset_coupling(s, ps, nl, ops->offset_coupling(ps, nl, !scheme.walls_in_ppe), role);
+    return s;
+  };
+  PressureSystem sys = assemble();
+  timers.charge(Component::Assembly);
+  phase.enter("mpsflow::step::ppe_pinning");
+  int rounds = 0, sweeps = 0;
+  // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
+  const int pinned = PressurePoisson<D>::pin_isolated_clusters_of_system(
+      sys, ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds, &sweeps, &ppe_workspace);
+  if (pinned > 0) {
+    if (nranks > 1) domain->refresh(ps, role);  // the pinned particle's ghosts are Dirichlet too
+    sys = assemble();  // in the same buffers: the first system is not read again
+  }
+  timers.charge(Component::Pinning);
   sys.pinned_clusters = pinned;
   sys.cluster_rounds = rounds;
   sys.cluster_sweeps = sweeps;
-  timers.charge(Component::Assembly);
   phase.enter("mpsflow::step::ppe_solve");  // Tpetra matrix, Ifpack2 set-up, Belos iterations
   last_solve = linear_solver->solve(sys.A, sys.b, sys.x);
   phase.enter("mpsflow::step::ppe_scatter");
