@@ -393,8 +393,19 @@ class PressurePoisson {
             }
             const int jump = Kokkos::Impl::atomic_load(&label(lo));
             if (jump < lo) lo = jump;
-            for (size_t k = row_ptr(r); k < row_ptr(r + 1); ++k)  // the row itself is among its columns
-              if (lo < Kokkos::atomic_fetch_min(&label(col(k)), lo)) ++c;
+            // Owned columns pull their own lowest label (the couplings among rows are symmetric); a ghost
+            // column has no row here, so it is pushed to. A locked update only where the label falls.
+            if (lo < Kokkos::Impl::atomic_load(&label(r))) {
+              Kokkos::atomic_fetch_min(&label(r), lo);
+              ++c;
+            }
+            for (size_t k = row_ptr(r); k < row_ptr(r + 1); ++k) {
+              const int g = col(k);
+              if (g >= m && lo < Kokkos::Impl::atomic_load(&label(g))) {
+                Kokkos::atomic_fetch_min(&label(g), lo);
+                ++c;
+              }
+            }
           },
           changed);
     }
@@ -403,9 +414,15 @@ class PressurePoisson {
     View<double*> cl = w.lowest_id.filled(columns, none);  // per component, at its lowest column
     View<double*> ct = w.touch.filled(columns, 0.0);
     const auto id = ps.id;
+    // Every member of a large cluster writes to one entry: read first, so that the locked updates (and the
+    // cache line's trips between threads) are only for values that lower the minimum or set the touch.
     Kokkos::parallel_for("mpsflow::PPE::system_cluster_values", RangePolicy(0, columns), KOKKOS_LAMBDA(const int c) {
-      Kokkos::atomic_fetch_min(&cl(label(c)), double(id(particle_of(c))));
-      if (c < m && touches(c)) Kokkos::atomic_fetch_max(&ct(label(c)), 1.0);  // a ghost's touch: its owner's row
+      const int l = label(c);
+      const double v = double(id(particle_of(c)));
+      // (a volatile read: Kokkos' atomic_load takes no double; an aligned double load is whole on every target)
+      if (v < *static_cast<volatile const double*>(&cl(l))) Kokkos::atomic_fetch_min(&cl(l), v);
+      // a ghost's touch is its owner's row's: merged below
+      if (c < m && touches(c) && *static_cast<volatile const double*>(&ct(l)) == 0.0) Kokkos::atomic_fetch_max(&ct(l), 1.0);
     });
     View<double*> pl = w.lent_id.get(n);
     View<double*> pt = w.lent_touch.get(n);
