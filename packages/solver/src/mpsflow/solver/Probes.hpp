@@ -97,17 +97,24 @@ double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& prob
   const double re = probe.radius;
   double c[D];
   for (int k = 0; k < D; ++k) c[k] = probe.position[k];
-  // Gather the fluid particles within re of the line (few), then sample n_f(z) on the host.
-  View<int*> flag("mpsflow::Probe::near_line", ps.size());
+  // Gather the fluid particles within re of the line (few: count them, then list them, so that the list is
+  // of their size and not the whole set's), then sample n_f(z) on the host.
+  auto near = KOKKOS_LAMBDA(const int i) {
+    double r2 = 0.0;
+    for (int k = 0; k < D - 1; ++k) r2 += (x(i, k) - c[k]) * (x(i, k) - c[k]);
+    return kind(i) == kind_id(Kind::Fluid) && r2 < re * re;
+  };
   int count = 0;
+  Kokkos::parallel_reduce(
+      "mpsflow::Probe::count_near_line", RangePolicy(0, ps.num_owned),
+      KOKKOS_LAMBDA(const int i, int& acc) { acc += near(i) ? 1 : 0; }, count);
+  View<int*> flag = uninitialized_view<int*>("mpsflow::Probe::near_line", count);  // the scan writes each
   Kokkos::parallel_scan(
       "mpsflow::Probe::near_line", RangePolicy(0, ps.num_owned),
       KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
-        double r2 = 0.0;
-        for (int k = 0; k < D - 1; ++k) r2 += (x(i, k) - c[k]) * (x(i, k) - c[k]);
-        const bool near = kind(i) == kind_id(Kind::Fluid) && r2 < re * re;
-        if (final && near) flag(acc) = i;
-        if (near) ++acc;
+        if (!near(i)) return;
+        if (final) flag(acc) = i;
+        ++acc;
       },
       count);
   auto hflag = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flag);

@@ -120,6 +120,7 @@ struct Simulation<D>::Impl {
   Scratch<double* [D]> viscous_acc_buffer{"mpsflow::Simulation::acc"};
   Scratch<int*> neighbor_count_buffer{"mpsflow::Simulation::neighbor_count"};
   Scratch<double*> surface_value_buffer{"mpsflow::Simulation::surface_pressure"};
+  Scratch<int*> escaped_buffer{"mpsflow::Simulation::escaped"};  ///< the escape check's flags, every step
 
   void setup(RCP<const Teuchos::Comm<int>> comm);
   /// Migration, repartition, reordering and ghosts within `halo` at the current positions
@@ -519,7 +520,7 @@ void Simulation<D>::Impl::remove_escaped() {
     lo[k] = scene.tank_lo[k];
     hi[k] = scene.tank_lo[k] + scene.tank_size[k];
   }
-  View<int*> drop("mpsflow::Simulation::escaped", ps.num_owned);
+  View<int*> drop = escaped_buffer.filled(ps.num_owned, 0);
   int count = 0;
   Kokkos::parallel_reduce(
       "mpsflow::Simulation::escaped", RangePolicy(0, ps.num_owned),
