@@ -227,6 +227,7 @@ class NeighborSearch {
   View<long long*> cell_;       // cell of each particle
   View<int*> cell_start_;       // first slot of each cell, size num_cells + 1
   bool recycle_ = false;
+  Scratch<long long*> cell_buffer_{"mpsflow::NeighborSearch::cell"};
   Scratch<int*> cell_start_buffer_{"mpsflow::NeighborSearch::cell_start"};
   Scratch<int*> bucket_fill_{"mpsflow::NeighborSearch::bucket_fill"};
   Scratch<int*> perm_{"mpsflow::NeighborSearch::perm"};
@@ -269,7 +270,7 @@ class NeighborSearch {
 
   void compute_cells(const ParticleSet<D>& ps) {
     const Index n = ps.size();
-    if (cell_.extent(0) != size_t(n)) cell_ = View<long long*>("mpsflow::NeighborSearch::cell", n);
+    cell_ = cell_buffer_.get(n);  // every entry written below
     const auto x = ps.x;
     const auto grid = grid_;
     auto cell = cell_;

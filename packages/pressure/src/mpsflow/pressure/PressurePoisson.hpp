@@ -57,6 +57,7 @@ struct PressureWorkspace {
   Scratch<double*> lent_id{"mpsflow::PPE::lent_id"};
   Scratch<double*> lent_touch{"mpsflow::PPE::lent_touch"};
   // assembly
+  Scratch<double*> global_row{"mpsflow::PPE::global_row"};
   Scratch<int*> row_of_particle{"mpsflow::PPE::row_of_particle"};
   Scratch<int*> particle_of_row{"mpsflow::PPE::particle_of_row"};
   Scratch<int*> touches_dirichlet{"mpsflow::PPE::touches_dirichlet_row"};
@@ -530,7 +531,8 @@ class PressurePoisson {
   /// ghosts' roles must be their owners'). Returns the offset; `gid` is -1 where a particle is no unknown.
   template <class Refresh>
   static long long number_rows_across_ranks(const ParticleSet<D>& ps, const View<int*>& role, MPI_Comm comm,
-                                            const Refresh& refresh, View<double*>& gid) {
+                                            const Refresh& refresh, View<double*>& gid,
+                                            PressureWorkspace* ws = nullptr) {
     const int U = role_id(PressureRole::Unknown);
     const auto ro = role;
     long long m = 0;
@@ -541,7 +543,8 @@ class PressurePoisson {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
     if (rank == 0) offset = 0;  // MPI_Exscan leaves rank 0's result undefined
-    gid = View<double*>("mpsflow::PPE::global_row", ps.size());
+    PressureWorkspace local;
+    gid = (ws ? *ws : local).global_row.filled(ps.size(), -1.0);
     auto g = gid;
     const double first = double(offset);
     Kokkos::parallel_scan("mpsflow::PPE::number_global", RangePolicy(0, ps.num_owned),

@@ -422,7 +422,7 @@ void Simulation<D>::Impl::advance(double dt) {
     long long row_offset = 0;
     if (nranks > 1)  // global rows: a ghost's from its owner (whose role the ghost carries)
       row_offset = PressurePoisson<D>::number_rows_across_ranks(
-          ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, row_gid);
+          ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, row_gid, &ppe_workspace);
     PressureSystem s =
         PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value, &ppe_workspace);
     if (scheme.cmps_offset_in_ppe)  // what CMPS's term 2 p_i G_i does to the source, in the matrix
