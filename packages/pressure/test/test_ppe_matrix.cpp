@@ -104,6 +104,30 @@ Teuchos::ParameterList cg_jacobi(double tol) {
   return list;
 }
 
+/// A scene's particles at re = 2.1 d0 with their neighbour lists, number density and free-surface roles
+/// (n* < 0.97 n0 Dirichlet): the common start of the tests below.
+template <int D>
+struct ClassifiedScene {
+  Scheme sch;
+  ParticleSet<D> ps;
+  Operators<D> ops;
+  NeighborList nl;
+  View<int*> role;
+  ClassifiedScene(const SceneDescription& s, bool walls_in_ppe, LaplacianModel lap)
+      : sch(scheme(s, lap)), ps(to_particle_set<D>(build_particles(s, D, sch.max_radius()))), ops(sch, s.d0) {
+    NeighborSearch<D> search;
+    nl = search.build(ps, sch.max_radius());
+    ops.number_density(ps, nl, ps.n);
+    role = PressurePoisson<D>::classify(ps, ps.n, 0.97 * ops.constants().n0_number_density, walls_in_ppe);
+  }
+  static Scheme scheme(const SceneDescription& s, LaplacianModel lap) {
+    Scheme sch;
+    sch.laplacian = lap;
+    sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
+    return sch;
+  }
+};
+
 bool same_roles(const View<int*>& a, const View<int*>& b) {
   auto ha = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), a);
   auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b);
@@ -126,14 +150,10 @@ void fragmented_clusters(double excluded_share) {
   s.tank_size = {L, L, D == 3 ? L : 0.0};
   s.open_top = false;
   s.water.push_back({{0, 0, 0}, {L, L, D == 3 ? L : 0}, "Scene/Water"});
-  Scheme sch;
-  sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
-  ParticleSet<D> ps = to_particle_set<D>(build_particles(s, D, sch.max_radius()));
-  Operators<D> ops(sch, s.d0);
-  NeighborSearch<D> search;
-  const NeighborList nl = search.build(ps, sch.max_radius());
-  ops.number_density(ps, nl, ps.n);
-  View<int*> role = PressurePoisson<D>::classify(ps, ps.n, 0.97 * ops.constants().n0_number_density, false);
+  ClassifiedScene<D> scene(s, false, Scheme().laplacian);
+  const ParticleSet<D>& ps = scene.ps;
+  const NeighborList& nl = scene.nl;
+  View<int*> role = scene.role;
   {
     auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
     std::mt19937 gen(12345);
@@ -147,7 +167,7 @@ void fragmented_clusters(double excluded_share) {
     Kokkos::deep_copy(role, h);
   }
   View<double*> rhs("rhs", ps.size());
-  const auto a = ops.laplacian_coefficient();
+  const auto a = scene.ops.laplacian_coefficient();
   View<int*> role_sys("role_sys", ps.size());
   Kokkos::deep_copy(role_sys, role);
   const int pinned = PressurePoisson<D>::pin_isolated_clusters(ps, nl, a, role);
@@ -168,16 +188,11 @@ void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
                            (lap == LaplacianModel::HL ? ", HL" : ", standard") +
                            (walls_in_ppe ? ", walls in the PPE" : ", walls extrapolated");
   const SceneDescription s = small_tank<D>(closed_and_full);
-  Scheme sch;
-  sch.laplacian = lap;
-  sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
-  ParticleSet<D> ps = to_particle_set<D>(build_particles(s, D, sch.max_radius()));
-  Operators<D> ops(sch, s.d0);
-  NeighborSearch<D> search;
-  const NeighborList nl = search.build(ps, sch.max_radius());
-  ops.number_density(ps, nl, ps.n);
-  View<int*> role =
-      PressurePoisson<D>::classify(ps, ps.n, 0.97 * ops.constants().n0_number_density, walls_in_ppe);
+  ClassifiedScene<D> scene(s, walls_in_ppe, lap);
+  const ParticleSet<D>& ps = scene.ps;
+  const NeighborList& nl = scene.nl;
+  const Operators<D>& ops = scene.ops;
+  View<int*> role = scene.role;
   View<double*> rhs("rhs", ps.size());
   Kokkos::deep_copy(rhs, 1.0);
   const auto a = ops.laplacian_coefficient();
@@ -224,14 +239,11 @@ template <int D>
 void dirichlet_values() {
   const std::string what = std::to_string(D) + "D open tank with Dirichlet values";
   const SceneDescription s = small_tank<D>(false);
-  Scheme sch;
-  sch.re_number_density = sch.re_gradient = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
-  ParticleSet<D> ps = to_particle_set<D>(build_particles(s, D, sch.max_radius()));
-  Operators<D> ops(sch, s.d0);
-  NeighborSearch<D> search;
-  const NeighborList nl = search.build(ps, sch.max_radius());
-  ops.number_density(ps, nl, ps.n);
-  View<int*> role = PressurePoisson<D>::classify(ps, ps.n, 0.97 * ops.constants().n0_number_density, false);
+  ClassifiedScene<D> scene(s, false, Scheme().laplacian);
+  ParticleSet<D>& ps = scene.ps;
+  const NeighborList& nl = scene.nl;
+  const Operators<D>& ops = scene.ops;
+  View<int*> role = scene.role;
   View<double*> rhs("rhs", ps.size());
   Kokkos::deep_copy(rhs, 1.0);
   const auto a = ops.laplacian_coefficient();

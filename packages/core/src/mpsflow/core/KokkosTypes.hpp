@@ -45,8 +45,10 @@ class Scratch {
   explicit Scratch(std::string label) : label_(std::move(label)) {}
 
   view_type get(size_t n) {
-    if (buffer_.extent(0) < n) buffer_ = view_type();  // free the old one before the new one is touched
-    if (buffer_.extent(0) < n) buffer_ = view_type(Kokkos::view_alloc(Kokkos::WithoutInitializing, label_), n + n / 4 + 16);
+    if (buffer_.extent(0) < n) {
+      buffer_ = view_type();  // free the old one before the new one is touched
+      buffer_ = view_type(Kokkos::view_alloc(Kokkos::WithoutInitializing, label_), n + n / 4 + 16);
+    }
     if constexpr (view_type::rank == 1)
       return Kokkos::subview(buffer_, std::make_pair(size_t(0), n));
     else
@@ -58,7 +60,6 @@ class Scratch {
     Kokkos::deep_copy(v, value);
     return v;
   }
-  size_t capacity() const { return buffer_.extent(0); }
 
  private:
   std::string label_;

@@ -316,19 +316,6 @@ class NeighborSearch {
                          });
   }
 
-  template <class V, class P>
-  static void gather(V& view, const P& perm) {
-    V out(Kokkos::view_alloc(Kokkos::WithoutInitializing, view.label()), perm.extent(0));  // every row written
-    Kokkos::parallel_for("mpsflow::NeighborSearch::permute", RangePolicy(0, perm.extent(0)), KOKKOS_LAMBDA(const int i) {
-      if constexpr (V::rank == 1) {
-        out(i) = view(perm(i));
-      } else {
-        for (size_t k = 0; k < view.extent(1); ++k) out(i, k) = view(perm(i), k);
-      }
-    });
-    view = out;
-  }
-
   /// out(i) = view(perm(i)) into `spare` (reallocated when its size differs), then the two swap: the old
   /// arrays are the next reordering's targets, so a reordering of the same size allocates nothing.
   template <class V, class P>
@@ -347,23 +334,22 @@ class NeighborSearch {
   }
 
   template <class P>
-  void permute_into_spares(ParticleSet<D>& ps, const P& perm) {
-    gather_into(ps.x, perm, spare_.x);
-    gather_into(ps.u, perm, spare_.u);
-    gather_into(ps.p, perm, spare_.p);
-    gather_into(ps.n, perm, spare_.n);
-    gather_into(ps.kind, perm, spare_.kind);
-    gather_into(ps.id, perm, spare_.id);
+  static void permute_into(ParticleSet<D>& ps, const P& perm, ParticleSet<D>& spare) {
+    gather_into(ps.x, perm, spare.x);
+    gather_into(ps.u, perm, spare.u);
+    gather_into(ps.p, perm, spare.p);
+    gather_into(ps.n, perm, spare.n);
+    gather_into(ps.kind, perm, spare.kind);
+    gather_into(ps.id, perm, spare.id);
   }
+  template <class P>
+  void permute_into_spares(ParticleSet<D>& ps, const P& perm) { permute_into(ps, perm, spare_); }
 
+  /// The same into new arrays (remove(): rare, and its set shrinks).
   template <class P>
   static void permute(ParticleSet<D>& ps, const P& perm) {
-    gather(ps.x, perm);
-    gather(ps.u, perm);
-    gather(ps.p, perm);
-    gather(ps.n, perm);
-    gather(ps.kind, perm);
-    gather(ps.id, perm);
+    ParticleSet<D> fresh;
+    permute_into(ps, perm, fresh);
   }
 };
 
