@@ -31,6 +31,8 @@ irr='Scene/Perturbation/Enabled=true'
 surfH='Scheme/Free Surface Pressure=hydrostatic'
 surf0='Scheme/Free Surface Pressure=zero'
 relax='Scheme/Density Relaxation=0.01'
+# The wall contact (doc/theory.md "Wall contact"), on in every scheme: off, walls act through pressure only
+nowall='Scheme/Wall Contact/Enabled=false'
 norelax='Scheme/Density Relaxation=0'
 # CMPS's term in the PPE (doc/theory.md), on in the 2D dam break case, off in every scheme file
 off='Scheme/CMPS Offset In PPE=true'
@@ -38,6 +40,7 @@ nooff='Scheme/CMPS Offset In PPE=false'
 # kind|name|options (options separated by ';', each "--flag value")
 jobs=(
   "sw2|mps-hs-hl|--scheme $S/mps-hs-hl.xml"
+  "sw2|mps-hs-hl, pressure-only walls|--scheme $S/mps-hs-hl.xml;--set $nowall"
   "sw2|mps-hs-hl+floor|--scheme $S/mps-hs-hl.xml;--set $floor"
   "sw2|mps-hs-hl+pmin-fluid|--scheme $S/mps-hs-hl.xml;--set $pminf"
   "sw2|mps-hs-hl+GC|--scheme $S/mps-hs-hl.xml;--set $gc"
@@ -47,9 +50,11 @@ jobs=(
   "sw2|mps-hs-hl+floor+DS+collision|--scheme $S/mps-hs-hl.xml;--set $floor;--set $ds;--set $col"
   "sw2|mps-hs-hl-irregular|--scheme $S/mps-hs-hl.xml;--set $irr"
   "sw2|mps|--scheme $S/mps.xml"
+  "sw2|mps, pressure-only walls|--scheme $S/mps.xml;--set $nowall"
   "sw2|cmps-hs|--scheme $S/cmps-hs.xml"
   "sw2|cmps-hs-hl|--scheme $S/cmps-hs-hl.xml"
   "sw2|cmps-hs-hl+GC|--scheme $S/cmps-hs-hl.xml;--set $gc"
+  "sw2|cmps-hs-hl+GC, pressure-only walls|--scheme $S/cmps-hs-hl.xml;--set $gc;--set $nowall"
   "sw2|cmps-hs-hl+DS|--scheme $S/cmps-hs-hl.xml;--set $ds"
   "sw2|cmps-hs-hl+ECS|--scheme $S/cmps-hs-hl.xml;--set $ecs"
   "sw2|cmps-hs-hl+floor|--scheme $S/cmps-hs-hl.xml;--set $floor"
@@ -70,7 +75,9 @@ jobs=(
   "sw2|mps-hs-hl+H|--scheme $S/mps-hs-hl.xml;--set $surfH;--set $relax"
   "sw2|mps+H|--scheme $S/mps.xml;--set $surfH;--set $relax"
   "sw3|mps-hs-hl|--scheme $S/mps-hs-hl.xml"
+  "sw3|mps-hs-hl, pressure-only walls|--scheme $S/mps-hs-hl.xml;--set $nowall"
   "sw3|cmps-hs-hl|--scheme $S/cmps-hs-hl.xml"
+  "sw3|cmps-hs-hl, pressure-only walls|--scheme $S/cmps-hs-hl.xml;--set $nowall"
   "sw3|default|"
   "sw3|default+DS|--set $ds"
   "sw3|default-irregular|--set $irr"
@@ -79,10 +86,13 @@ jobs=(
   "sw3|cmps-hs-hl+H|--scheme $S/cmps-hs-hl.xml;--set $surfH;--set $relax"
   "sw3|mps-hs-hl+H|--scheme $S/mps-hs-hl.xml;--set $surfH;--set $relax"
   "db2|cmps-hs-hl|--set Scheme/Dynamic Stabilization/Enabled=false;--set $nooff"
+  "db2|cmps-hs-hl, pressure-only walls|--set Scheme/Dynamic Stabilization/Enabled=false;--set $nooff;--set $nowall"
   "db2|cmps-hs-hl+collision|--set Scheme/Dynamic Stabilization/Enabled=false;--set $nooff;--set $col"
   "db2|cmps-hs-hl+offset|--set Scheme/Dynamic Stabilization/Enabled=false"
+  "db2|cmps-hs-hl+offset, pressure-only walls|--set Scheme/Dynamic Stabilization/Enabled=false;--set $nowall"
   "db2|cmps-hs-hl+DS|--set $nooff"
   "db2|cmps-hs-hl+DS+offset (default)|"
+  "db2|cmps-hs-hl+DS+offset (default), pressure-only walls|--set $nowall"
   "db2|cmps-hs-hl+DS+collision|--set $nooff;--set $col"
   "db2|cmps-hs-hl+DS+offset+collision|--set $col"
   "db2|cmps-hs-hl+shifting|--set Scheme/Dynamic Stabilization/Enabled=false;--set $nooff;--set $shift_"
@@ -143,6 +153,12 @@ fi
 import re, sys
 root, jobs = sys.argv[1], sys.argv[2:]
 def tag(n): return n.translate(str.maketrans(" +()=,", "_p____"))
+def how(text):  # the run's own words (Simulation::check_state)
+    if "gone through the wall layer of the obstacle" in text: return " (through an obstacle's wall)"
+    if "gone through a wall" in text: return " (through a wall)"
+    if "non-finite" in text: return " (non-finite)"
+    if "did not converge" in text: return " (PPE did not converge)"
+    return ""
 rows = {"sw2": [], "sw3": [], "db": [], "ex3": []}
 for j in jobs:
     kind, name, _ = j.split("|", 2)
@@ -155,7 +171,7 @@ for j in jobs:
         if m:
             st, t, f0, f1, pe, sp = m.groups()
             ok = st == "completed"
-            rows[kind].append("| %s | %s | %s | %s | %s |" % (name, ("reached %s s" % t) if ok else ("**blew up at %s s**" % t),
+            rows[kind].append("| %s | %s | %s | %s | %s |" % (name, ("reached %s s" % t) if ok else ("**blew up at %s s**%s" % (t, how(text))),
                               "%d" % (int(f0) - int(f1)), ("%.3g %%" % (100 * float(sp))) if ok else "-",
                               ("%.3g %%" % (100 * float(pe))) if ok else "-"))
     elif kind.startswith("db"):
@@ -165,7 +181,7 @@ for j in jobs:
         f = re.search(r"far wall at T = ([0-9.]+|never); largest relative error up to the wall: ([0-9.]+)", text)
         size = "a = 0.292 m" if kind == "db2L" else "a = 0.146 m"
         rows["db"].append("| %s | %s | %s | %s |" % (name, size, ("reached %s s" % m.group(1)) if m else
-                          ("**blew up at %s s**" % (b.group(1) if b else "?")), ("%.1f %%" % (100 * float(f.group(2)))) if f and m else
+                          ("**blew up at %s s**%s" % (b.group(1) if b else "?", how(first))), ("%.1f %%" % (100 * float(f.group(2)))) if f and m else
                           (("%.1f %% (to the blow-up)" % (100 * float(f.group(2)))) if f else "-")))
     else:
         m = re.search(r"= ([0-9.]+)\s*$", text.strip())

@@ -21,4 +21,4 @@ status=$(sed -n 's/^status: \([a-z]*\).*steps to t = \([0-9.e+-]*\) s; fluid par
 errs=$(sed -n 's/.*RMS \([0-9.]*\), max [0-9.]*; speed \/ sqrt(g h): RMS \([0-9.e+-]*\), max \([0-9.e+-]*\).*/p_err \1 speed_rms \2 speed_max \3/p' <<<"$report")
 peak=$(sed -n 's/largest RMS fluid speed over the run: \([0-9.e+-]*\) sqrt(g h) at t = \([0-9.e+-]*\) s/peak_rms \1 at \2/p' <<<"$report")
 printf '%-3s %-34s %-30s %-52s %s\n' "$DIM" "$NAME" "$status" "$errs" "$peak"
-case "$last" in *failed*|*blow-up*) echo "    ${last:0:220}";; esac
+case "$last" in *failed*|*blow-up*) echo "    ${last:0:320}";; esac

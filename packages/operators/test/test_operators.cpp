@@ -456,6 +456,78 @@ void dynamic_stabilization() {
   }
 }
 
+/// The contact of close, approaching particles (collision model for fluid pairs, wall contact for fluid against
+/// solids): a fluid particle 0.5 d0 above a wall particle, falling with a tangential velocity, leaves with the
+/// normal velocity reflected at restitution e and the tangential one kept, its position moved by dt du; the wall
+/// does not move; a separating particle, one beyond the distance, and any pair whose distance is 0 (off) are not
+/// touched; an approaching fluid pair loses (1 + e) of its closing speed, shared equally (momentum unchanged).
+template <int D>
+void contact() {
+  const double d0 = 0.1, dt = 1e-3, e = 0.2;
+  const std::string dim = std::to_string(D) + "D";
+  Scheme scheme = scheme_for<D>(LaplacianModel::HL, GradientModel::CMPS, d0);
+  Operators<D> ops(scheme, d0);
+  // particle 0: fluid at height h above wall particle 1 with velocity (ut, ..., un); returns u and x after
+  struct After { double ut, un, z, wall_un; };
+  auto against_wall = [&](double h, double un, double fluid_distance, double solid_distance) {
+    ParticleSet<D> ps(2);
+    auto hx = Kokkos::create_mirror_view(ps.x);
+    auto hu = Kokkos::create_mirror_view(ps.u);
+    auto hk = Kokkos::create_mirror_view(ps.kind);
+    for (int i = 0; i < 2; ++i)
+      for (int k = 0; k < D; ++k) hx(i, k) = hu(i, k) = 0.0;
+    hx(0, D - 1) = h;
+    hu(0, 0) = 0.05;
+    hu(0, D - 1) = un;
+    hk(0) = kind_id(Kind::Fluid);
+    hk(1) = kind_id(Kind::Wall);
+    Kokkos::deep_copy(ps.x, hx);
+    Kokkos::deep_copy(ps.u, hu);
+    Kokkos::deep_copy(ps.kind, hk);
+    NeighborSearch<D> search;
+    const NeighborList nl = search.build(ps, 2.1 * d0);
+    ops.collide(ps, nl, fluid_distance, e, solid_distance, e, dt);
+    auto u1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
+    auto x1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+    return After{u1(0, 0), u1(0, D - 1), x1(0, D - 1), u1(1, D - 1)};
+  };
+  const double wall_d = 0.8 * d0;
+  After a = against_wall(0.5 * d0, -0.1, 0.0, wall_d);
+  test::check_near(a.un, e * 0.1, 1e-15, dim + " wall contact: the approaching normal velocity is reflected at e");
+  test::check(a.ut == 0.05, dim + " wall contact: the tangential velocity is kept");
+  test::check_near(a.z, 0.5 * d0 + dt * (1 + e) * 0.1, 1e-15, dim + " wall contact: the position moves by dt du");
+  test::check(a.wall_un == 0.0, dim + " wall contact: the wall does not move");
+  test::check(against_wall(0.5 * d0, +0.1, 0.0, wall_d).un == 0.1, dim + " wall contact: a separating particle is not touched");
+  test::check(against_wall(0.9 * d0, -0.1, 0.0, wall_d).un == -0.1, dim + " wall contact: beyond its distance nothing happens");
+  test::check(against_wall(0.5 * d0, -0.1, 0.5 * d0, 0.0).un == -0.1,
+              dim + " wall contact off (distance 0): the fluid-pair distance does not act on solids");
+  // a fluid pair at 0.4 d0 closing at 0.2 m/s
+  auto pair = [&](double fluid_distance, double solid_distance, double& u0, double& u1) {
+    ParticleSet<D> ps(2);
+    auto hx = Kokkos::create_mirror_view(ps.x);
+    auto hu = Kokkos::create_mirror_view(ps.u);
+    for (int i = 0; i < 2; ++i)
+      for (int k = 0; k < D; ++k) hx(i, k) = hu(i, k) = 0.0;
+    hx(1, 0) = 0.4 * d0;
+    hu(0, 0) = 0.1;
+    hu(1, 0) = -0.1;
+    Kokkos::deep_copy(ps.x, hx);
+    Kokkos::deep_copy(ps.u, hu);
+    NeighborSearch<D> search;
+    const NeighborList nl = search.build(ps, 2.1 * d0);
+    ops.collide(ps, nl, fluid_distance, e, solid_distance, e, dt);
+    auto h1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
+    u0 = h1(0, 0);
+    u1 = h1(1, 0);
+  };
+  double u0 = 0, u1 = 0;
+  pair(0.5 * d0, 0.0, u0, u1);
+  test::check_near(u1 - u0, e * 0.2, 1e-15, dim + " collision: a fluid pair's closing speed is reflected at e");
+  test::check_near(u0 + u1, 0.0, 1e-15, dim + " collision: the pair's momentum is unchanged");
+  pair(0.0, wall_d, u0, u1);
+  test::check(u0 == 0.1 && u1 == -0.1, dim + " collisions off (distance 0): the wall contact leaves fluid pairs alone");
+}
+
 /// ECS on three particles: at n0 with a compression rate (no density error) it adds |e| Dn/Dt = 0 and
 /// |dt Dn/Dt/n0| (n - n0)/dt = 0: unchanged; compressed (n = 1.02 n0) and being compressed it adds a positive
 /// term of the formula's size; compressed but at rest (Dn/Dt = 0) it adds nothing (the coefficients follow
@@ -732,6 +804,8 @@ int main(int argc, char** argv) {
   gradient_correction<3>();
   dynamic_stabilization<2>();
   dynamic_stabilization<3>();
+  contact<2>();
+  contact<3>();
   error_compensating_source<2>();
   error_compensating_source<3>();
   particle_shifting<2>();

@@ -397,14 +397,16 @@ class Operators {
     });
   }
 
-  /// Collision model of Koshizuka's MPS codes: a fluid particle i closer than a distance (one for fluid
-  /// neighbours, one for solids) to a neighbour j
-  /// and approaching it loses the approaching normal velocity, with restitution e: against a solid
-  /// (infinite mass) du_i = (1 + e) (u_ij . n) n, against fluid (equal mass) half of it, n = r_ij / |r_ij|.
-  /// Only approaching pairs count, so momentum exchanged between fluid particles sums to zero. It keeps
-  /// free-surface particles (p = 0, hence no pressure force) from passing through walls.
-  void collide(ParticleSet<D>& ps, const NeighborList& nl, double fluid_distance, double solid_distance,
-               double restitution, double dt) const {
+  /// Contact of close, approaching particles, after Koshizuka's collision model: a fluid particle i closer than
+  /// a distance to a neighbour j and approaching it loses the approaching normal velocity, with restitution e:
+  /// against a solid (infinite mass) du_i = (1 + e) (u_ij . n) n, against fluid (equal mass) half of it,
+  /// n = r_ij / |r_ij|. Two distances and restitutions: fluid pairs (the collision model, 0 = off) and fluid
+  /// against wall or dummy particles (the wall contact, 0 = off). Only approaching pairs count, so momentum
+  /// exchanged between fluid particles sums to zero and the contact never adds kinetic energy. The wall contact
+  /// is the kinematic no-penetration condition that pressure alone cannot give: a free-surface particle holds
+  /// the Dirichlet value, and its walls extrapolate about that, so nothing else stops it at a wall.
+  void collide(ParticleSet<D>& ps, const NeighborList& nl, double fluid_distance, double fluid_restitution,
+               double solid_distance, double solid_restitution, double dt) const {
     const auto x = ps.x;
     const auto kind = ps.kind;
     const auto off = nl.offsets;
@@ -412,7 +414,7 @@ class Operators {
     const auto u = ps.u;
     View<double* [D]> du = collision_du_.filled(ps.size(), 0.0);
     const double d2_fluid = fluid_distance * fluid_distance, d2_solid = solid_distance * solid_distance;
-    const double e = restitution;
+    const double e_fluid = fluid_restitution, e_solid = solid_restitution;
     Kokkos::parallel_for("mpsflow::Operators::collide", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       if (kind(i) != kind_id(Kind::Fluid)) return;
       double acc[D] = {};
@@ -426,8 +428,8 @@ class Operators {
         const double rr = Kokkos::Experimental::sqrt(r2);
         for (int k = 0; k < D; ++k) un += (u(j, k) - u(i, k)) * r[k] / rr;
         if (un >= 0.0) continue;  // separating
-        const double share = fluid_j ? 0.5 : 1.0;
-        for (int k = 0; k < D; ++k) acc[k] += share * (1.0 + e) * un * r[k] / rr;
+        const double push = fluid_j ? 0.5 * (1.0 + e_fluid) : 1.0 + e_solid;
+        for (int k = 0; k < D; ++k) acc[k] += push * un * r[k] / rr;
       }
       for (int k = 0; k < D; ++k) du(i, k) = acc[k];
     });

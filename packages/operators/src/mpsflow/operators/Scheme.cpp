@@ -122,15 +122,24 @@ RCP<const ParameterList> Scheme::getValidParameters() {
   valid->set("Laplacian re/d0", 2.1, "kernel radius of the Laplacian (PPE and viscosity), in d0", range(1.0, 5.0));
   valid->set("Source re/d0", 2.1, "kernel radius of the HS source (Dn/Dt), in d0", range(1.0, 5.0));
   ParameterList& col = valid->sublist("Collision", false,
-                                      "Koshizuka's collision model: keeps close, approaching particles apart");
+                                      "Koshizuka's collision model between fluid particles: keeps close, approaching "
+                                      "fluid pairs apart (fluid against solids: Wall Contact)");
   col.set("Enabled", false, "apply it after the pressure correction");
   col.set("Distance re/d0", 0.5, "fluid pairs closer than this (in d0) that approach each other collide",
           range(0.05, 1.0));
-  col.set("Wall Distance re/d0", 0.8,
-          "a fluid particle closer than this (in d0) to a wall or dummy particle, approaching it, collides "
-          "(fluid next to a wall sits 1 d0 from the wall layer)",
-          range(0.05, 1.0));
   col.set("Restitution", 0.2, "coefficient of restitution of the normal velocity", range(0.0, 1.0));
+  ParameterList& wall = valid->sublist("Wall Contact", false,
+                                       "the kinematic no-penetration condition at solids, for every scheme: a fluid "
+                                       "particle close to a wall or dummy particle and approaching it loses the "
+                                       "approaching normal velocity, as in the collision model (a free-surface "
+                                       "particle has the Dirichlet pressure, so pressure alone does not stop it; "
+                                       "doc/theory.md)");
+  wall.set("Enabled", true, "apply it after the pressure correction (off only to study what pressure alone does)");
+  wall.set("Distance re/d0", 0.8,
+           "a fluid particle closer than this (in d0) to a wall or dummy particle, approaching it, collides "
+           "(fluid next to a wall sits 1 d0 from the wall layer)",
+           range(0.05, 1.0));
+  wall.set("Restitution", 0.2, "coefficient of restitution of the normal velocity", range(0.0, 1.0));
   ParameterList& ds = valid->sublist("Dynamic Stabilization", false,
                                      "DS (Tsuruta, Khayyer & Gotoh 2013): pairs closer than a distance get the "
                                      "separating velocity that brings them back to it in one step, shared by mass "
@@ -206,8 +215,10 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.re_source = list.get<double>("Source re/d0") * d0;
   s.collision = list.sublist("Collision").get<bool>("Enabled");
   s.collision_distance = list.sublist("Collision").get<double>("Distance re/d0") * d0;
-  s.collision_wall_distance = list.sublist("Collision").get<double>("Wall Distance re/d0") * d0;
-  s.restitution = list.sublist("Collision").get<double>("Restitution");
+  s.collision_restitution = list.sublist("Collision").get<double>("Restitution");
+  s.wall_contact = list.sublist("Wall Contact").get<bool>("Enabled");
+  s.wall_contact_distance = list.sublist("Wall Contact").get<double>("Distance re/d0") * d0;
+  s.wall_contact_restitution = list.sublist("Wall Contact").get<double>("Restitution");
   s.stabilization = list.sublist("Dynamic Stabilization").get<bool>("Enabled");
   s.stabilization_distance = list.sublist("Dynamic Stabilization").get<double>("Distance re/d0") * d0;
   s.shifting = list.sublist("Particle Shifting").get<bool>("Enabled");

@@ -39,10 +39,12 @@ struct Scheme {
   double re_gradient = 0;
   double re_laplacian = 0;
   double re_source = 0;
-  bool collision = false;
+  bool collision = false;                 ///< Koshizuka's collisions between fluid particles
   double collision_distance = 0.0;        ///< fluid pairs [m]
-  double collision_wall_distance = 0.0;   ///< fluid-solid pairs [m]
-  double restitution = 0.2;
+  double collision_restitution = 0.2;
+  bool wall_contact = true;               ///< fluid against solids, approaching: no penetration (every scheme)
+  double wall_contact_distance = 0.0;     ///< fluid-solid pairs [m]
+  double wall_contact_restitution = 0.2;
   bool stabilization = false;            ///< DS: pairs closer than stabilization_distance are pushed back to it
   double stabilization_distance = 0.0;   ///< d_DS [m]
   bool shifting = false;           ///< particle shifting after the correction (and collisions, DS)

@@ -60,6 +60,24 @@ std::string fmt(double v, int prec = 6) {
   os << std::setprecision(prec) << v;
   return os.str();
 }
+
+/// The obstacle_interiors of Simulation::Impl (the check_state test): box b less d0 on every face inside the
+/// tank, +-infinity across a face on a tank wall.
+template <int D>
+View<double**> interiors_of_obstacles(const SceneDescription& scene) {
+  View<double**> v("mpsflow::Simulation::obstacle_interiors", scene.boxes.size(), 2 * D);
+  auto h = Kokkos::create_mirror_view(v);
+  const double d0 = scene.d0, far = 1e300;
+  for (size_t b = 0; b < scene.boxes.size(); ++b)
+    for (int k = 0; k < D; ++k) {
+      const double lo = scene.boxes[b].lo[k], hi = scene.boxes[b].hi[k];
+      const double tank_lo = scene.tank_lo[k], tank_hi = tank_lo + scene.tank_size[k];
+      h(b, k) = lo > tank_lo + 0.5 * d0 ? lo + d0 : -far;  // the same test of a face as the scene's layout
+      h(b, D + k) = hi < tank_hi - 0.5 * d0 ? hi - d0 : far;
+    }
+  Kokkos::deep_copy(v, h);
+  return v;
+}
 }  // namespace
 
 template <int D>
@@ -68,6 +86,10 @@ struct Simulation<D>::Impl {
   std::string case_name;
   double rho = 1000.0;
   SceneDescription scene;
+  /// Per obstacle, the region a fluid particle has reached only through the obstacle's wall layer: the box
+  /// less d0 on each face inside the tank (the layer sits d0/2 inside it), unbounded across faces on the tank's
+  /// walls (the tank's own check covers those); rows lo[0..D), hi[0..D)
+  View<double**> obstacle_interiors;
   Gravity gravity;
   Scheme scheme;
   std::unique_ptr<Operators<D>> ops;
@@ -164,6 +186,7 @@ void Simulation<D>::Impl::setup(RCP<const Teuchos::Comm<int>> comm) {
   ParameterList& scene_list = params->sublist("Scene");
   scene = SceneDescription::from_parameters(scene_list, D);
   gravity = Gravity::from_parameters(scene_list.sublist("Gravity"));
+  obstacle_interiors = interiors_of_obstacles<D>(scene);
   scheme = Scheme::from_parameters(params->sublist("Scheme"), scene.d0);
   ops = std::make_unique<Operators<D>>(scheme, scene.d0);
   if (nranks > 1)
@@ -487,10 +510,11 @@ void Simulation<D>::Impl::advance(double dt) {
     });
   }
   // The pair kernels below read their neighbours' positions and velocities as the previous kernel left them.
-  if (scheme.collision) {
+  if (scheme.collision || scheme.wall_contact) {  // one pass over the pairs for both
     phase.enter("mpsflow::step::collision");
     refresh_motion();
-    ops->collide(ps, nl, scheme.collision_distance, scheme.collision_wall_distance, scheme.restitution, dt);
+    ops->collide(ps, nl, scheme.collision ? scheme.collision_distance : 0.0, scheme.collision_restitution,
+                 scheme.wall_contact ? scheme.wall_contact_distance : 0.0, scheme.wall_contact_restitution, dt);
   }
   if (scheme.stabilization) {
     phase.enter("mpsflow::step::stabilization");
@@ -554,6 +578,8 @@ void Simulation<D>::Impl::check_state() const {
   }
   const bool open_top = scene.open_top;
   const double rim = scene.tank_lo[D - 1] + scene.tank_size[D - 1];
+  const auto box = obstacle_interiors;
+  const int boxes = int(box.extent(0));
   long long bad = -1;
   Kokkos::parallel_reduce(
       "mpsflow::Simulation::check", RangePolicy(0, ps.num_owned),
@@ -565,6 +591,13 @@ void Simulation<D>::Impl::check_state() const {
         const bool above_rim = open_top && x(i, D - 1) > rim;
         if (kind(i) == kind_id(Kind::Fluid) && !above_rim)
           for (int k = 0; k < D; ++k) ok = ok && x(i, k) >= lo[k] && x(i, k) <= hi[k];
+        // ... and one more than d0 inside an obstacle's face has gone through the obstacle's wall layer
+        if (kind(i) == kind_id(Kind::Fluid))
+          for (int b = 0; b < boxes; ++b) {
+            bool inside = true;
+            for (int k = 0; k < D; ++k) inside = inside && x(i, k) > box(b, k) && x(i, k) < box(b, D + k);
+            ok = ok && !inside;
+          }
         if (!ok && (b < 0 || i < b)) b = i;
       },
       Kokkos::Min<long long>(bad));
@@ -572,11 +605,26 @@ void Simulation<D>::Impl::check_state() const {
   if (bad >= 0 && bad < ps.num_owned) {
     auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
     auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.p);
+    auto hu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
     auto hid = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.id);
+    auto hbox = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), box);
+    // which test failed, for the message (the kernel above only finds the particle)
+    bool finite = std::isfinite(hp(bad));
+    for (int k = 0; k < D; ++k) finite = finite && std::isfinite(hx(bad, k)) && std::isfinite(hu(bad, k));
+    std::string what = "has gone through a wall of the tank";
+    if (!finite) what = "has a non-finite position, velocity or pressure";
+    for (int b = 0; b < boxes && finite; ++b) {
+      bool inside = true;
+      for (int k = 0; k < D; ++k) inside = inside && hx(bad, k) > hbox(b, k) && hx(bad, k) < hbox(b, D + k);
+      if (inside) what = "has gone through the wall layer of the obstacle \"" + scene.boxes[b].name + "\"";
+    }
     std::ostringstream os;
     os << "blow-up at step " << step << " (t = " << t << " s): particle id " << hid(bad) << " at (";
     for (int k = 0; k < D; ++k) os << (k ? ", " : "") << hx(bad, k);
-    os << ") with p = " << hp(bad) << " is non-finite or has left the tank through a wall";
+    os << ") with p = " << hp(bad) << " and |u| = ";
+    double u2 = 0.0;
+    for (int k = 0; k < D; ++k) u2 += hu(bad, k) * hu(bad, k);
+    os << std::sqrt(u2) << " m/s " << what;
     problem = os.str();
   }
   problem = first_error(mpi, problem);
