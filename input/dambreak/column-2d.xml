@@ -30,8 +30,9 @@
     <Parameter name="Gradient" type="string" value="CMPS"/>
     <Parameter name="Laplacian" type="string" value="HL"/>
     <Parameter name="Source" type="string" value="HS"/>
-    <!-- DS (doc/theory.md): without it CMPS-HS-HL blows up at the far-wall impact (t = 0.20 s; with the
-         collision model alone at 0.27 s), a particle driven through the wall corner (doc/validation.md). -->
+    <!-- DS (doc/theory.md): without it (and without the CMPS term below) CMPS-HS-HL blows up after the far-wall
+         impact, t = 0.28 s, a pair explosion at 1.5e8 Pa; with walls through pressure alone it was 0.20 s, a
+         free-surface particle walking through the wall (doc/validation.md, "The wall contact"). -->
     <ParameterList name="Dynamic Stabilization">
       <Parameter name="Enabled" type="bool" value="true"/>
     </ParameterList>

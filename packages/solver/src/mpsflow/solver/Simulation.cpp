@@ -624,6 +624,7 @@ void Simulation<D>::Impl::check_state() const {
     os << ") with p = " << hp(bad) << " and |u| = ";
     double u2 = 0.0;
     for (int k = 0; k < D; ++k) u2 += hu(bad, k) * hu(bad, k);
+    // the speed tells a particle that walked through a wall at the flow's speed from one thrown by a blow-up
     os << std::sqrt(u2) << " m/s " << what;
     problem = os.str();
   }
