@@ -39,10 +39,10 @@
     <Parameter name="Gradient" type="string" value="CMPS"/>
     <Parameter name="Laplacian" type="string" value="HL"/>
     <Parameter name="Source" type="string" value="HS"/>
-    <!-- The collision model, as in every validated run (doc/validation.md): a free-surface particle (p = 0) has
-         no pressure to keep it out of a wall, and without a contact model the front's jet tip enters the box
-         and the run blows up at t = 0.425 s. A scheme file (- -scheme) turns it off with the scheme; add
-         - -set Scheme/Collision/Enabled=true after it, as the README does. -->
+    <!-- The collision model's fluid pairs, as in every validated run (doc/validation.md): with the wall contact
+         alone (on in every scheme) the run blows up at the box impact, t = 0.437 s, pressure kicks of 35-481 m/s;
+         without any contact at 0.425 s, the front's jet tip driven into the box. A scheme file (- -scheme) turns
+         it off with the scheme; add - -set Scheme/Collision/Enabled=true after it, as the README does. -->
     <ParameterList name="Collision">
       <Parameter name="Enabled" type="bool" value="true"/>
     </ParameterList>
