@@ -467,26 +467,35 @@ void contact() {
   const std::string dim = std::to_string(D) + "D";
   Scheme scheme = scheme_for<D>(LaplacianModel::HL, GradientModel::CMPS, d0);
   Operators<D> ops(scheme, d0);
-  // particle 0: fluid at height h above wall particle 1 with velocity (ut, ..., un); returns u and x after
-  struct After { double ut, un, z, wall_un; };
-  auto against_wall = [&](double h, double un, double fluid_distance, double solid_distance) {
+  // Two particles: 0 fluid at x0 with velocity u0, 1 of kind k1 at the origin with velocity u1 (each along
+  // axis `axis`), particle 0 also moving at 0.05 m/s along x when axis is vertical; one collide() with the given
+  // distances; returns the set after it.
+  auto collide_two = [&](Kind k1, int axis, double x0, double u0, double u1, double fluid_distance,
+                         double solid_distance) {
     ParticleSet<D> ps(2);
     auto hx = Kokkos::create_mirror_view(ps.x);
     auto hu = Kokkos::create_mirror_view(ps.u);
     auto hk = Kokkos::create_mirror_view(ps.kind);
     for (int i = 0; i < 2; ++i)
       for (int k = 0; k < D; ++k) hx(i, k) = hu(i, k) = 0.0;
-    hx(0, D - 1) = h;
-    hu(0, 0) = 0.05;
-    hu(0, D - 1) = un;
+    hx(0, axis) = x0;
+    hu(0, axis) = u0;
+    hu(1, axis) = u1;
+    if (axis != 0) hu(0, 0) = 0.05;
     hk(0) = kind_id(Kind::Fluid);
-    hk(1) = kind_id(Kind::Wall);
+    hk(1) = kind_id(k1);
     Kokkos::deep_copy(ps.x, hx);
     Kokkos::deep_copy(ps.u, hu);
     Kokkos::deep_copy(ps.kind, hk);
     NeighborSearch<D> search;
     const NeighborList nl = search.build(ps, 2.1 * d0);
     ops.collide(ps, nl, fluid_distance, e, solid_distance, e, dt);
+    return ps;
+  };
+  // particle 0 at height h above a wall particle, falling (un < 0) or rising, with a tangential velocity
+  struct After { double ut, un, z, wall_un; };
+  auto against_wall = [&](double h, double un, double fluid_distance, double solid_distance) {
+    ParticleSet<D> ps = collide_two(Kind::Wall, D - 1, h, un, 0.0, fluid_distance, solid_distance);
     auto u1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
     auto x1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
     return After{u1(0, 0), u1(0, D - 1), x1(0, D - 1), u1(1, D - 1)};
@@ -501,21 +510,9 @@ void contact() {
   test::check(against_wall(0.9 * d0, -0.1, 0.0, wall_d).un == -0.1, dim + " wall contact: beyond its distance nothing happens");
   test::check(against_wall(0.5 * d0, -0.1, 0.5 * d0, 0.0).un == -0.1,
               dim + " wall contact off (distance 0): the fluid-pair distance does not act on solids");
-  // a fluid pair at 0.4 d0 closing at 0.2 m/s
+  // a fluid pair 0.4 d0 apart along x, closing at 0.2 m/s (particle 0 at -0.4 d0 moving +x, 1 moving -x)
   auto pair = [&](double fluid_distance, double solid_distance, double& u0, double& u1) {
-    ParticleSet<D> ps(2);
-    auto hx = Kokkos::create_mirror_view(ps.x);
-    auto hu = Kokkos::create_mirror_view(ps.u);
-    for (int i = 0; i < 2; ++i)
-      for (int k = 0; k < D; ++k) hx(i, k) = hu(i, k) = 0.0;
-    hx(1, 0) = 0.4 * d0;
-    hu(0, 0) = 0.1;
-    hu(1, 0) = -0.1;
-    Kokkos::deep_copy(ps.x, hx);
-    Kokkos::deep_copy(ps.u, hu);
-    NeighborSearch<D> search;
-    const NeighborList nl = search.build(ps, 2.1 * d0);
-    ops.collide(ps, nl, fluid_distance, e, solid_distance, e, dt);
+    ParticleSet<D> ps = collide_two(Kind::Fluid, 0, -0.4 * d0, 0.1, -0.1, fluid_distance, solid_distance);
     auto h1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
     u0 = h1(0, 0);
     u1 = h1(1, 0);

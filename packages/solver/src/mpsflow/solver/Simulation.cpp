@@ -78,6 +78,14 @@ View<double**> interiors_of_obstacles(const SceneDescription& scene) {
   Kokkos::deep_copy(v, h);
   return v;
 }
+
+/// Whether position i of x lies in interior b of interiors_of_obstacles (device kernel and host message alike).
+template <int D, class Boxes, class Positions>
+KOKKOS_INLINE_FUNCTION bool in_obstacle_interior(const Boxes& box, int b, const Positions& x, int i) {
+  bool inside = true;
+  for (int k = 0; k < D; ++k) inside = inside && x(i, k) > box(b, k) && x(i, k) < box(b, D + k);
+  return inside;
+}
 }  // namespace
 
 template <int D>
@@ -593,11 +601,7 @@ void Simulation<D>::Impl::check_state() const {
           for (int k = 0; k < D; ++k) ok = ok && x(i, k) >= lo[k] && x(i, k) <= hi[k];
         // ... and one more than d0 inside an obstacle's face has gone through the obstacle's wall layer
         if (kind(i) == kind_id(Kind::Fluid))
-          for (int b = 0; b < boxes; ++b) {
-            bool inside = true;
-            for (int k = 0; k < D; ++k) inside = inside && x(i, k) > box(b, k) && x(i, k) < box(b, D + k);
-            ok = ok && !inside;
-          }
+          for (int b = 0; b < boxes; ++b) ok = ok && !in_obstacle_interior<D>(box, b, x, i);
         if (!ok && (b < 0 || i < b)) b = i;
       },
       Kokkos::Min<long long>(bad));
@@ -613,11 +617,9 @@ void Simulation<D>::Impl::check_state() const {
     for (int k = 0; k < D; ++k) finite = finite && std::isfinite(hx(bad, k)) && std::isfinite(hu(bad, k));
     std::string what = "has gone through a wall of the tank";
     if (!finite) what = "has a non-finite position, velocity or pressure";
-    for (int b = 0; b < boxes && finite; ++b) {
-      bool inside = true;
-      for (int k = 0; k < D; ++k) inside = inside && hx(bad, k) > hbox(b, k) && hx(bad, k) < hbox(b, D + k);
-      if (inside) what = "has gone through the wall layer of the obstacle \"" + scene.boxes[b].name + "\"";
-    }
+    for (int b = 0; b < boxes && finite; ++b)
+      if (in_obstacle_interior<D>(hbox, b, hx, int(bad)))
+        what = "has gone through the wall layer of the obstacle \"" + scene.boxes[b].name + "\"";
     std::ostringstream os;
     os << "blow-up at step " << step << " (t = " << t << " s): particle id " << hid(bad) << " at (";
     for (int k = 0; k < D; ++k) os << (k ? ", " : "") << hx(bad, k);
