@@ -10,13 +10,21 @@
 ///   particles only, kernel radius Radius) is sampled every d0/4 from the bottom up; the height is the first
 ///   z where n_f drops below half of n0 (n0 of the same radius): at a flat free surface that is about half a
 ///   spacing above the top particle layer, where the physical surface is. A line dry at its lowest sample
-///   (half a spacing above the floor) reads 0; the thinnest film it can see is about one layer.
+///   (half a spacing above the floor) reads 0. A film of one layer has n_f = 0.45 n0 (3D, re = 2.1 d0: its
+///   in-plane neighbours only) and reads 0 too: the thinnest film this method sees is two layers.
+///   With `Height Method` = column-volume the height is instead the volume per unit area of the fluid column
+///   connected to the floor: sum_j W(r_h,j) d0^D over the particles within Radius of the line, W the cone
+///   (1 - r_h/R) normalised to unit integral over the disc (3D) or segment (2D), from the lowest particle up to
+///   the first vertical gap wider than 1.5 d0 (spray above the surface is not water at the gauge). A flat
+///   film of k layers reads k d0 (to the lattice sum of the cone: 0.6 % at R = 2.1 d0), one layer d0.
 ///
 /// On several ranks each rank sums over its owned particles (never its ghosts, which would count twice) and
 /// the sums, or the water-height line's particles, are combined over the ranks: a probe near a rank boundary
 /// reads what it reads on one rank (to the round-off of the summation order).
 #include <Teuchos_Array.hpp>
 #include <Teuchos_ParameterList.hpp>
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -35,6 +43,7 @@ struct ProbeDefinition {
   bool include_wall = false;
   double d0 = 0.0, bottom = 0.0, top = 1.0;  // water-height sampling range
   double n0 = 0.0;                           // water-height reference
+  bool column_volume = false;                // water-height: Height Method = column-volume
 };
 
 /// Reads the "Probes" sublist (already validated).
@@ -58,6 +67,7 @@ std::vector<ProbeDefinition> read_probes(const Teuchos::ParameterList& probes, d
     d.bottom = bottom;
     d.top = top;
     d.n0 = lattice_reference<D>(d0, d.radius).n0;
+    d.column_volume = p.get<std::string>("Height Method") == "column-volume";
     out.push_back(d);
   }
   return out;
@@ -88,6 +98,28 @@ double sample_pressure(const ParticleSet<D>& ps, const ProbeDefinition& probe, M
   wsum = global_sum(comm, wsum);
   psum = global_sum(comm, psum);
   return wsum > 0.0 ? psum / wsum : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// Height Method = column-volume, from the horizontal distances^2 and heights of the fluid particles within
+/// Radius of the line: the cone-weighted volume per unit area of the column connected to the floor.
+template <int D>
+double column_volume_height(const std::vector<double>& rh2, const std::vector<double>& z,
+                            const ProbeDefinition& probe) {
+  std::vector<int> order(z.size());
+  for (size_t a = 0; a < order.size(); ++a) order[a] = int(a);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return z[a] < z[b]; });
+  const double R = probe.radius;
+  // W integrates to 1: over the disc, int (1 - r/R) 2 pi r dr = pi R^2 / 3; over the segment, R.
+  const double norm = D == 3 ? 3.0 / (M_PI * R * R) : 1.0 / R;
+  double volume_d0 = 1.0;
+  for (int k = 0; k < D; ++k) volume_d0 *= probe.d0;
+  double h = 0.0, below = probe.bottom;
+  for (const int a : order) {
+    if (z[a] - below > 1.5 * probe.d0) break;  // a gap: what lies above is not connected to the floor
+    h += norm * (1.0 - std::sqrt(rh2[a]) / R) * volume_d0;
+    below = z[a];
+  }
+  return h;
 }
 
 template <int D>
@@ -134,6 +166,7 @@ double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& prob
     rh2[a] = all[2 * a];
     z[a] = all[2 * a + 1];
   }
+  if (probe.column_volume) return column_volume_height<D>(rh2, z, probe);
   const double dz = 0.25 * probe.d0;
   for (double zs = probe.bottom + 0.5 * probe.d0; zs <= probe.top; zs += dz) {
     double n = 0.0;
