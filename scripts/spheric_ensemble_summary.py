@@ -1,13 +1,14 @@
 #!/usr/bin/python3
 """Summary of an ensemble of SPHERIC Test 2 runs (scripts/spheric_ensemble.sh): per run and over the runs.
 
-  scripts/spheric_ensemble_summary.py VARIANT SCHEME N [--until T]
+  scripts/spheric_ensemble_summary.py NAME N [--until T]
 
-Reads out/ensemble/VARIANT-SCHEME-seed1..N and prints, per run, what scripts/compare_spheric.py measures: the
+Reads out/ensemble/NAME-seed1..N (NAME = VARIANT-SCHEME[-TAG], as scripts/spheric_ensemble.sh names them) and prints, per run, what scripts/compare_spheric.py measures: the
 smoothed (5 ms) and raw P1 peak, the P1 first impact (first time above 1 kPa), the fronts at H3 and H2 (first
 height of one particle layer) and the RMS height differences at H2 and H3 over 0..T (T = --until, or the run's
-end when it stopped earlier; the table says over which span). Then the mean, sample standard deviation, minimum
-and maximum of each over the runs, beside the measured value. A run that did not reach T is named.
+end when it stopped earlier). Then the mean, sample standard deviation, minimum and maximum of each over the
+runs that reached T, beside the measured value; a run that stopped earlier (a blow-up: its log says why) is
+listed with its measures up to the stop and left out of the statistics.
 """
 import argparse
 import os
@@ -43,30 +44,35 @@ def measures(run, until):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("variant")
-    ap.add_argument("scheme")
+    ap.add_argument("name")
     ap.add_argument("n", type=int)
     ap.add_argument("--until", type=float, default=1.0)
     args = ap.parse_args()
     keys = KEYS
     table = {k: [] for k in keys}
+    stopped = []
     print("| run | span [s] | " + " | ".join(keys) + " |")
     print("|---|---|" + "---|" * len(keys))
     for k in range(1, args.n + 1):
-        run = "out/ensemble/%s-%s-seed%d" % (args.variant, args.scheme, k)
+        run = "out/ensemble/%s-seed%d" % (args.name, k)
         m, span = measures(run, args.until)
         if m is None:
             print("| seed %d | (no probes or incomplete: %s) |" % (k, run))
             continue
-        short = " (stopped early)" if span < args.until * 0.999 else ""
+        if span < args.until * 0.999:  # a blow-up: its measures are listed, not averaged
+            stopped.append(k)
+            print("| seed %d | **stopped at %.4g s** | " % (k, span) + " | ".join("%.4g" % m[key] for key in keys) + " |")
+            continue
         for key in keys:
             table[key].append(m[key])
-        print("| seed %d | 0-%.3g%s | " % (k, span, short) + " | ".join("%.4g" % m[key] for key in keys) + " |")
+        print("| seed %d | 0-%.3g | " % (k, span) + " | ".join("%.4g" % m[key] for key in keys) + " |")
     for name, fn in (("mean", np.mean), ("std", lambda v: np.std(v, ddof=1) if len(v) > 1 else 0.0),
                      ("min", np.min), ("max", np.max)):
         print("| %s | | " % name + " | ".join("%.4g" % fn(np.array(table[key])) if table[key] else "-"
                                               for key in keys) + " |")
     print("| measured | | " + " | ".join("%.4g" % MEASURED[key] if key in MEASURED else "-" for key in keys) + " |")
+    print("\n%d of %d runs reached t = %g s%s" % (len(table[keys[0]]), args.n, args.until,
+                                               "; stopped early: seed " + ", ".join(map(str, stopped)) if stopped else ""))
     return 0 if table[keys[0]] else 1
 
 
