@@ -5,12 +5,14 @@
 
 Reads out/ensemble/NAME-seed1..N (NAME = VARIANT-SCHEME[-TAG], as scripts/spheric_ensemble.sh names them) and prints, per run, what scripts/compare_spheric.py measures: the
 smoothed (5 ms) and raw P1 peak, the P1 first impact (first time above 1 kPa), the fronts at H3 and H2 (first
-height of one particle layer) and the RMS height differences at H2 and H3 over 0..T (T = --until, or the run's
-end when it stopped earlier). Then the mean, sample standard deviation, minimum and maximum of each over the
+height of one particle layer), the RMS height differences at H2 and H3 over 0..T (T = --until, or the run's
+end when it stopped earlier), and the fastest fluid particle of the run (steps.csv's max_speed) and when: the
+flow itself moves at about 5 m/s, so a particle far faster was kicked by a pressure spike. Then the mean, sample standard deviation, minimum and maximum of each over the
 runs that reached T, beside the measured value; a run that stopped earlier (a blow-up: its log says why) is
 listed with its measures up to the stop and left out of the statistics.
 """
 import argparse
+import csv
 import os
 import re
 import subprocess
@@ -20,7 +22,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 KEYS = ["P1 smoothed peak [Pa]", "P1 raw peak [Pa]", "P1 first impact [s]", "H3 front [s]", "H2 front [s]",
-        "H3 RMS [m]", "H2 RMS [m]"]
+        "H3 RMS [m]", "H2 RMS [m]", "fastest particle [m/s]", "at t [s]"]
 # the experiment's (test/data/spheric_test2): P1 above 1 kPa, H3 and H2 (the drawing's names) above 2 cm
 MEASURED = {"P1 smoothed peak [Pa]": 11239.0, "P1 first impact [s]": 0.394, "H3 front [s]": 0.218,
             "H2 front [s]": 0.368}
@@ -39,6 +41,12 @@ def measures(run, until):
          "P1 first impact [s]": float(p1.group(1)),
          "H3 front [s]": float(rows["H3"].group(1)), "H2 front [s]": float(rows["H2"].group(1)),
          "H3 RMS [m]": float(rows["H3"].group(2)), "H2 RMS [m]": float(rows["H2"].group(2))}
+    with open(os.path.join(run, "steps.csv")) as f:
+        rows = list(csv.DictReader(f))
+    speeds = np.array([float(r["max_speed"]) for r in rows])
+    k = int(np.argmax(speeds))
+    m["fastest particle [m/s]"] = float(speeds[k])
+    m["at t [s]"] = float(rows[k]["time"])
     return m, float(rms_span.group(1))
 
 
