@@ -47,7 +47,7 @@
       <Parameter name="Enabled" type="bool" value="true"/>
     </ParameterList>
     <!-- CMPS's term in the PPE (doc/theory.md): five perturbed starts to 0.7 s all run with the fastest particle
-         at 7.1-7.2 m/s; without it 2 of 5 reach 0.7 s, the others a particle kicked to 69-291 m/s in a step at
+         at 6.7-7.2 m/s; without it 2 of 5 reach 0.7 s, the others a particle kicked to 69-291 m/s in a step at
          the impact or the jet's fall (doc/validation.md, "Five perturbed starts at d0 = 0.02 m"). A scheme file
          (- -scheme) sets it off; add - -set "Scheme/CMPS Offset In PPE=true" after it. -->
     <Parameter name="CMPS Offset In PPE" type="bool" value="true"/>

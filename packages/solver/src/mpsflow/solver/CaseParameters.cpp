@@ -100,7 +100,7 @@ RCP<const ParameterList> probe_valid_parameters() {
   v->set("Sample Kinds", "fluid", "pressure-point: average over fluid particles, or over fluid and wall particles",
          rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("fluid", "fluid-and-wall"))));
   v->set("Height Method", "number-density",
-         "water-height: number-density (the first z where n_f < n0/2; a film thinner than two layers reads 0) or "
+         "water-height: number-density (the first z where n_f < n0/2; a film of one layer can read 0) or "
          "column-volume (the volume per unit area of the fluid column connected to the floor within Radius of the "
          "line, cone-weighted; one layer reads d0) (solver/Probes.hpp)",
          rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("number-density", "column-volume"))));

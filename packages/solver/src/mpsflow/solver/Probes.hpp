@@ -16,7 +16,8 @@
 ///   connected to the floor: sum_j W(r_h,j) d0^D over the particles within Radius of the line, W the cone
 ///   (1 - r_h/R) normalised to unit integral over the disc (3D) or segment (2D), from the lowest particle up to
 ///   the first vertical gap wider than 1.5 d0 (spray above the surface is not water at the gauge). A flat
-///   film of k layers reads k d0 (to the lattice sum of the cone: 0.6 % at R = 2.1 d0), one layer d0.
+///   film of k layers reads k d0 (to the lattice sum of the cone at R = 2.1 d0: -0.6 % in 3D, up to +2.0 % in
+///   2D), one layer d0.
 ///
 /// On several ranks each rank sums over its owned particles (never its ghosts, which would count twice) and
 /// the sums, or the water-height line's particles, are combined over the ranks: a probe near a rank boundary
