@@ -80,6 +80,15 @@ add_test(NAME input_rejects_offset_in_ppe_without_cmps COMMAND mpsflow ${tank3} 
          "--set" "Scheme/CMPS Offset In PPE=true" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(input_rejects_offset_in_ppe_without_cmps PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
   PASS_REGULAR_EXPRESSION "excited-tank-3d.xml.*CMPS Offset In PPE.*Gradient = standard.*valid")
+add_test(NAME input_rejects_standard_offset_without_standard COMMAND mpsflow ${tank3}
+         "--set" "Scheme/Standard Offset In PPE=true" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(input_rejects_standard_offset_without_standard PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION "excited-tank-3d.xml.*Standard Offset In PPE.*Gradient = CMPS.*valid")
+add_test(NAME input_rejects_standard_offset_hydrostatic_surface COMMAND mpsflow ${tank3} --set Scheme/Gradient=standard
+         "--set" "Scheme/Standard Offset In PPE=true" "--set" "Scheme/Free Surface Pressure=hydrostatic"
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(input_rejects_standard_offset_hydrostatic_surface PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION "excited-tank-3d.xml.*Standard Offset In PPE.*Free Surface Pressure = hydrostatic.*valid")
 # Geometry that would run silently wrong is refused before any output exists, naming the entry.
 foreach(case
     "missing_scene|${CMAKE_SOURCE_DIR}/test/data/hostile/no-scene.xml|Dimension=2|no .Scene. sublist"
@@ -404,6 +413,18 @@ set_tests_properties(input_rejects_unknown_muelu_parameter PROPERTIES LABELS uni
 mpsflow_case_test(NAME spheric_test2_coarse LABELS verification
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
   CHECK "scripts/compare_spheric.py out/spheric_test2_coarse out/spheric_test2_coarse --until 1.0 --check-coarse --p1-peak-band 11800 34000 --p1-arrival-window 0.432 0.446")
+# MPS-HS-HL (the standard gradient) with the collisions and its own term beside the surface in the PPE (Scheme/Standard
+# Offset In PPE, doc/theory.md): without the term 4 of 8 round-off variants blow up by 0.92 s (the MPS-HS-HL
+# runs above stop at 0.55 s for that reason); with it 8 of 8 and 5 of 5 perturbed starts reach 1.0 s with no
+# particle faster than 6.5 m/s. Windows by the rule above from its five perturbed starts (TAG=stdterm bash
+# scripts/spheric_ensemble.sh mps-hs-hl 5 coarse --set Scheme/Collision/Enabled=true --set "Scheme/Standard Offset
+# In PPE=true": peaks 15.51-26.25 kPa, std 4.68 -> 10.8-30.9 kPa; first impact 0.440-0.453 s, std 0.0051 ->
+# 0.425-0.468 s); the eight round-off variants (19.8-29.0 kPa, 0.454-0.458 s) lie inside.
+mpsflow_case_test(NAME spheric_test2_coarse_standard_offset LABELS verification
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
+       --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true "--set" "Scheme/Standard Offset In PPE=true"
+       "--set" "Output/Snapshot Interval=0"
+  CHECK "scripts/compare_spheric.py out/spheric_test2_coarse_standard_offset out/spheric_test2_coarse_standard_offset --until 1.0 --check-coarse --p1-peak-band 10800 30900 --p1-arrival-window 0.425 0.468")
 
 # The benchmark harness, on a matrix small enough for ctest: it must score the runs against the finest one (the
 # reference against itself: 0) and produce its CSV (no wall time asserted).
@@ -508,6 +529,14 @@ mpsflow_mpi_case_test(NAME mpi_verlet_spheric_coarse RANKS 1 2
 mpsflow_mpi_case_test(NAME mpi_offset_in_ppe_spheric_coarse RANKS 1 2
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
        --scheme ${schemes}/cmps-hs-hl.xml --set Scheme/Collision/Enabled=true "--set" "Scheme/CMPS Offset In PPE=true"
+       "--set" "Output/Snapshot Interval=0.1" --set "Time/Maximum Steps=150"
+  SAME_ARGS --steps 150 --count-steps 150
+  CHECK "test/scripts/check_lists.py @RUN@ --min-reuse 0")
+# The standard gradient's term beside the surface (Scheme/Standard Offset In PPE) on 1 and 2 ranks, the same
+# 150 steps with MPS-HS-HL: G_j of a ghost neighbour and the Dirichlet roles it is kept for come from the owner.
+mpsflow_mpi_case_test(NAME mpi_standard_offset_spheric_coarse RANKS 1 2
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
+       --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true "--set" "Scheme/Standard Offset In PPE=true"
        "--set" "Output/Snapshot Interval=0.1" --set "Time/Maximum Steps=150"
   SAME_ARGS --steps 150 --count-steps 150
   CHECK "test/scripts/check_lists.py @RUN@ --min-reuse 0")

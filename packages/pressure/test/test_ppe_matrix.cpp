@@ -83,13 +83,14 @@ double max_row_sum(const HostCsr& A) {
 
 /// The small tank of these tests: d0 = 0.1 m, water 0.4 m deep (open top) or filling a closed tank.
 template <int D>
-SceneDescription small_tank(bool closed_and_full) {
+SceneDescription small_tank(bool closed_and_full, double open_water_top = 0.4) {
   SceneDescription s;
   s.d0 = 0.1;
   const double L = D == 3 ? 0.6 : 1.0;
-  s.tank_size = {L, D == 3 ? L : 0.5, D == 3 ? 0.5 : 0.0};
+  const double height = closed_and_full ? 0.5 : std::max(0.5, open_water_top + 0.1);
+  s.tank_size = {L, D == 3 ? L : height, D == 3 ? height : 0.0};
   s.open_top = !closed_and_full;
-  const double top = closed_and_full ? 0.5 : 0.4;
+  const double top = closed_and_full ? 0.5 : open_water_top;
   s.water.push_back({{0, 0, 0}, {L, D == 3 ? L : top, D == 3 ? top : 0}, "Scene/Water"});
   return s;
 }
@@ -348,19 +349,79 @@ void neighbor_count_rule() {
                                                 std::to_string(unknowns) + " unknowns, walls beside them included)");
 }
 
+/// offset_coupling(standard)'s own check: the standard gradient minus the difference form of a pressure x >= 0
+/// (0 on Dirichlet particles and solids) is 2 x_i G_i on the rows with a Dirichlet neighbour within re, and G is
+/// 0 on the rest and at the Dirichlet particles.
+template <int D, class Dist>
+void standard_term_is_the_gradients(const std::string& what, const ParticleSet<D>& ps, const NeighborList& nl,
+                                    Scheme sch, double d0, const View<int*>& role, const OffsetCoupling<D>& oc, Dist& u01,
+                                    std::mt19937& rng) {
+  const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
+  auto hrole = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
+  auto hkind = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.kind);
+  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+  View<double*> p("p", ps.size());
+  auto hp = Kokkos::create_mirror_view(p);
+  for (int i = 0; i < ps.size(); ++i) hp(i) = hkind(i) == kind_id(Kind::Fluid) && hrole(i) == U ? 1000.0 * (1.0 + u01(rng)) : 0.0;
+  Kokkos::deep_copy(p, hp);
+  View<double* [D]> g_std("g_std", ps.size()), g_diff("g_diff", ps.size());
+  Operators<D>(sch, d0).gradient(ps, p, nl, kAllKinds, kFluidOnly, g_std);
+  sch.gradient = GradientModel::Difference;
+  Operators<D>(sch, d0).gradient(ps, p, nl, kAllKinds, kFluidOnly, g_diff);
+  auto hs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), g_std);
+  auto hd = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), g_diff);
+  View<double*> gk[3] = {oc.g[0], oc.g[1], oc.g[2]};
+  std::vector<typename View<double*>::HostMirror> hg;
+  for (int k = 0; k < D; ++k) hg.push_back(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), gk[k]));
+  const double re2 = sch.re_gradient * sch.re_gradient;
+  int beside = 0, inner = 0;
+  double worst = 0.0, largest = 0.0, stray = 0.0;
+  for (int i = 0; i < ps.size(); ++i) {
+    if (hkind(i) != kind_id(Kind::Fluid)) continue;
+    bool near = false;
+    for (int j = 0; j < ps.size() && hrole(i) == U; ++j) {
+      double r2 = 0.0;
+      for (int k = 0; k < D; ++k) r2 += (hx(i, k) - hx(j, k)) * (hx(i, k) - hx(j, k));
+      near = near || (j != i && r2 < re2 && hkind(j) == kind_id(Kind::Fluid) && hrole(j) == B);
+    }
+    for (int k = 0; k < D; ++k) {
+      if (!near) { stray = std::max(stray, std::abs(hg[k](i))); continue; }
+      const double term = hs(i, k) - hd(i, k);
+      worst = std::max(worst, std::abs(term - 2.0 * hp(i) * hg[k](i)));
+      largest = std::max(largest, std::abs(term));
+    }
+    beside += near;
+    inner += hrole(i) == U && !near;
+  }
+  std::ostringstream os;
+  os << what << ": standard - difference gradient = 2 p_i G_i on the " << beside << " rows beside the surface "
+     << "(largest difference " << worst << " of terms up to " << largest << "); G = 0 on the other " << inner
+     << " rows and the Dirichlet particles (largest " << stray << ")";
+  std::cout << "  " << os.str() << "\n";
+  test::check(beside > 0 && inner > 0 && largest > 0.0 && worst < 1e-12 * largest && stray == 0.0, os.str());
+}
+
 /// CMPS's term in the PPE (Scheme/CMPS Offset In PPE) on the small open tank, fluid moved by up to +-0.1 d0 per axis
 /// (seeded): the added matrix dA is symmetric to the bit; its quadratic form is the one of the consistent, unsymmetric
 /// operator, x^T dA x = -sum_i x_i b_i(du) with du = -(dt/rho) 2 x G the velocity that CMPS's term gives a pressure
 /// x (b from hs_source itself), for random x, and its diagonal is that operator's diagonal; on the unperturbed
 /// lattice rows deeper than re below the surface are unchanged (G = 0 there). Catches: a wrong sign or factor, a
 /// solid's coupling lost or given to the matrix off its diagonal, a coefficient that is not hs_source's.
+/// standard: the standard gradient's term (Scheme/Standard Offset In PPE) at re = 2.1 d0, with the same checks
+/// and one more: for a pressure x >= 0 (0 on the Dirichlet particles and solids), so that pmin_i = 0 beside the
+/// surface, the standard gradient minus the difference form is 2 x_i G_i on every row with a Dirichlet neighbour
+/// within re (G as the coupling holds it), and G = 0 on every other row and at the Dirichlet particles. Catches:
+/// G at full CMPS weight, the term kept on a row whose pmin_i is not 0, a Dirichlet neighbour missed.
 template <int D>
-void offset_coupling() {
-  const std::string what = std::to_string(D) + "D CMPS term in the PPE";
-  const SceneDescription s = small_tank<D>(false);
+void offset_coupling(bool standard) {
+  const std::string what = std::to_string(D) + (standard ? "D standard gradient's term" : "D CMPS term") + " in the PPE";
+  // The standard term reaches re + re_source below the surface on the lattice: a deeper tank has rows beyond
+  const double water_top = standard ? 0.8 : 0.4;
+  const SceneDescription s = small_tank<D>(false, water_top);
   Scheme sch;
   sch.re_number_density = sch.re_laplacian = sch.re_source = 2.1 * s.d0;
-  sch.re_gradient = 1.45 * s.d0;
+  sch.re_gradient = (standard ? 2.1 : 1.45) * s.d0;
+  if (standard) sch.gradient = GradientModel::Standard;
   for (bool perturbed : {true, false}) {
     HostParticles h = build_particles(s, D, sch.max_radius());
     std::mt19937 rng(7);
@@ -379,7 +440,8 @@ void offset_coupling() {
     const auto a = ops.laplacian_coefficient();
     PressureSystem s0 = PressurePoisson<D>::assemble(ps, nl, a, role, rhs);
     PressureSystem s1 = PressurePoisson<D>::assemble(ps, nl, a, role, rhs);
-    const OffsetCoupling<D> oc = ops.offset_coupling(ps, nl, true);
+    const int B = role_id(PressureRole::Dirichlet);
+    const OffsetCoupling<D> oc = standard ? ops.offset_coupling(ps, nl, true, role, B) : ops.offset_coupling(ps, nl, true);
     PressurePoisson<D>::add_offset_coupling(s1, ps, nl, oc, role);
     HostCsr A0 = to_host(s0.A), A1 = to_host(s1.A), dA = A1;
     for (size_t k = 0; k < dA.v.size(); ++k) dA.v[k] = A1.v[k] - A0.v[k];
@@ -405,6 +467,7 @@ void offset_coupling() {
       return out;
     };
     auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+    if (standard && perturbed) standard_term_is_the_gradients<D>(what, ps, nl, sch, s.d0, role, oc, u01, rng);
     if (perturbed) {
       test::check(symmetric(dA), what + ": the added matrix is symmetric to the bit");
       double worst = 0.0;
@@ -441,11 +504,15 @@ void offset_coupling() {
       test::check(largest > 0.0 && worst_diag < 1e-12 * largest,
                   what + ": the diagonal is the consistent operator's (every 7th row; largest " + std::to_string(largest) + ")");
     } else {
-      const double top = 0.4 - 0.5 * s.d0;  // the centre of the top fluid layer
+      const double top = water_top - 0.5 * s.d0;  // the centre of the top fluid layer
+      // G_j != 0 where j's support is cut, within re of the surface layer (CMPS at 1.45 d0: its own row); the
+      // standard term only where j is unknown beside a Dirichlet one: a row is changed through any such j
+      // within the source's radius
+      const double reach = standard ? sch.re_gradient + sch.re_source : 2.1 * s.d0;
       double changed = 0.0, diag = 0.0;
       int deep = 0;
       for (int r = 0; r < n; ++r) {
-        if (hx(particle(r), D - 1) > top - 2.1 * s.d0) continue;
+        if (hx(particle(r), D - 1) > top - reach) continue;
         ++deep;
         for (size_t k = dA.rp[r]; k < dA.rp[r + 1]; ++k) {
           changed = std::max(changed, std::abs(dA.v[k]));
@@ -472,8 +539,10 @@ int main(int argc, char** argv) {
   dirichlet_values<3>();
   neighbor_count_rule<2>();
   neighbor_count_rule<3>();
-  offset_coupling<2>();
-  offset_coupling<3>();
+  for (bool standard : {false, true}) {
+    offset_coupling<2>(standard);
+    offset_coupling<3>(standard);
+  }
   fragmented_clusters<2>(0.72);
   fragmented_clusters<3>(0.9);
   return session.result();

@@ -351,9 +351,15 @@ class Operators {
     return sc;
   }
 
-  /// The coupling of CMPS's term 2 p_i G_i into the PPE (OffsetCoupling): G_i at every fluid particle i, the
-  /// offset scale included; the ghosts' values come from their owners through the ghost refresh.
-  OffsetCoupling<D> offset_coupling(const ParticleSet<D>& ps, const NeighborList& nl, bool solid_flux) const {
+  /// The coupling of a gradient's pressure-proportional term into the PPE (OffsetCoupling): G_i at every fluid
+  /// particle i; the ghosts' values come from their owners through the ghost refresh.
+  /// - CMPS (Scheme/CMPS Offset In PPE; `role` empty): the term is 2 p_i G_i, the offset scale s included.
+  /// - standard (Scheme/Standard Offset In PPE): (p_i - pmin_i) G_i, which on a row with a Dirichlet (p = 0)
+  ///   neighbour within the gradient's radius is p_i G_i when no pressure near it is negative. G is halved (the
+  ///   coupling applies 2 p G) and kept only at particles of role != dirichlet with such a neighbour: elsewhere
+  ///   pmin_i is an unknown's value and the term the local variation of p, not held (doc/theory.md).
+  OffsetCoupling<D> offset_coupling(const ParticleSet<D>& ps, const NeighborList& nl, bool solid_flux,
+                                    const View<int*>& role = View<int*>(), int dirichlet = -1) const {
     OffsetCoupling<D> oc;
     for (int k = 0; k < D; ++k) oc.g[k] = offset_g_[k].get(ps.size());
     for (int k = D; k < 3; ++k) oc.g[k] = oc.g[0];
@@ -363,20 +369,25 @@ class Operators {
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
     const double re = scheme_.re_gradient;
-    const double scale = scheme_.cmps_offset_scale * double(D) / c_.n0_gradient_weight;
+    const bool beside_surface_only = role.extent(0) > 0;
+    const double s = beside_surface_only ? 0.5 : scheme_.cmps_offset_scale;
+    const double scale = s * double(D) / c_.n0_gradient_weight;
     const bool wendland = scheme_.gradient_wendland;  // G_i is the gradient's own sum: its weight
     const auto g = oc;
     Kokkos::parallel_for("mpsflow::Operators::offset_coupling", RangePolicy(0, ps.num_owned), KOKKOS_LAMBDA(const int i) {
-      double s[3] = {0, 0, 0};
-      if (kind(i) == kind_id(Kind::Fluid))
+      double sum[3] = {0, 0, 0};
+      bool beside = !beside_surface_only;
+      if (kind(i) == kind_id(Kind::Fluid) && !(beside_surface_only && role(i) == dirichlet))
         for (int a = off(i); a < off(i + 1); ++a) {
-          const Vec<D> r = difference<D>(x, i, nb(a));
+          const int j = nb(a);
+          const Vec<D> r = difference<D>(x, i, j);
           const double r2 = dot(r, r);
           const double w = gradient_weight(Kokkos::Experimental::sqrt(r2), re, wendland);
           if (w == 0.0) continue;
-          for (int k = 0; k < D; ++k) s[k] += r[k] / r2 * w;
+          if (beside_surface_only && kind(j) == kind_id(Kind::Fluid) && role(j) == dirichlet) beside = true;
+          for (int k = 0; k < D; ++k) sum[k] += r[k] / r2 * w;
         }
-      for (int k = 0; k < D; ++k) g.g[k](i) = scale * s[k];
+      for (int k = 0; k < D; ++k) g.g[k](i) = beside ? scale * sum[k] : 0.0;
     });
     if (ghost_refresh_)
       for (int k = 0; k < D; ++k) ghost_refresh_(oc.g[k]);

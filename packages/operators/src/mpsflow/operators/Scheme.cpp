@@ -75,6 +75,11 @@ RCP<const ParameterList> Scheme::getValidParameters() {
              "Gradient = CMPS, CMPS Reference = surface: the PPE matrix also holds what CMPS's pressure-proportional "
              "term 2 p_i (d/n0) sum r/r^2 w does to the HS source (symmetrised), so the correction does not overshoot "
              "where that sum is not 0 (a close pair, a disordered start; doc/theory.md); beyond the paper");
+  valid->set("Standard Offset In PPE", false,
+             "Gradient = standard, Free Surface Pressure = zero: the PPE matrix also holds what the standard "
+             "gradient's pressure-proportional term (p_i - pmin_i) (d/n0) sum r/r^2 w does to the HS source, on "
+             "the rows with a free-surface (Dirichlet) neighbour, where pmin_i = 0 makes it p_i (d/n0) sum r/r^2 w "
+             "(symmetrised; doc/theory.md); beyond the paper");
   valid->set("Laplacian", "HL", "Laplacian model of the PPE (and of viscosity)",
              choices<LaplacianModel, 2>(Teuchos::tuple<std::string>("standard", "HL"),
                                      Teuchos::tuple<std::string>("2d/(lambda0 n0) sum phi_ij w_ij",
@@ -165,6 +170,18 @@ RCP<const ParameterList> Scheme::getValidParameters() {
   return valid;
 }
 
+/// What both offset couplings of the PPE are derived for (doc/theory.md, "The CMPS term in the PPE").
+static void check_offset_coupling(const ParameterList& list, const std::string& why, const std::string& option) {
+  if (list.get<std::string>("Source") != "HS" || list.get<std::string>("Wall Pressure") != "extrapolated" ||
+      list.get<bool>("Gradient Correction"))
+    throw std::invalid_argument(why + "derived for the HS source, extrapolated wall pressures and no gradient "
+                                "correction; valid: Source = HS, Wall Pressure = extrapolated, Gradient Correction = "
+                                "false, or " + option + " = false");
+  if (list.get<double>("Source re/d0") > list.get<double>("Laplacian re/d0"))
+    throw std::invalid_argument(why + "within the Laplacian's stencil, but Scheme/Source re/d0 > Scheme/Laplacian "
+                                "re/d0; valid: Source re/d0 <= Laplacian re/d0, or " + option + " = false");
+}
+
 void Scheme::check_combinations(const ParameterList& list) {
   if (list.get<bool>("Error Compensating Source") && list.get<std::string>("Source") != "HS")
     throw std::invalid_argument("Scheme/Error Compensating Source = true adds to the HS source, but Scheme/Source = " +
@@ -178,14 +195,19 @@ void Scheme::check_combinations(const ParameterList& list) {
       throw std::invalid_argument(why + "which needs C = 0, but Scheme/CMPS Reference = " +
                                   list.get<std::string>("CMPS Reference") +
                                   "; valid: CMPS Reference = surface, or CMPS Offset In PPE = false");
-    if (list.get<std::string>("Source") != "HS" || list.get<std::string>("Wall Pressure") != "extrapolated" ||
-        list.get<bool>("Gradient Correction"))
-      throw std::invalid_argument(why + "derived for the HS source, extrapolated wall pressures and no gradient "
-                                  "correction; valid: Source = HS, Wall Pressure = extrapolated, Gradient Correction = "
-                                  "false, or CMPS Offset In PPE = false");
-    if (list.get<double>("Source re/d0") > list.get<double>("Laplacian re/d0"))
-      throw std::invalid_argument(why + "within the Laplacian's stencil, but Scheme/Source re/d0 > Scheme/Laplacian "
-                                  "re/d0; valid: Source re/d0 <= Laplacian re/d0, or CMPS Offset In PPE = false");
+    check_offset_coupling(list, why, "CMPS Offset In PPE");
+  }
+  if (list.get<bool>("Standard Offset In PPE")) {
+    const std::string why = "Scheme/Standard Offset In PPE = true adds the divergence of the standard gradient's "
+                            "term p_i G_i beside the free surface to the PPE, ";
+    if (list.get<std::string>("Gradient") != "standard")
+      throw std::invalid_argument(why + "but Scheme/Gradient = " + list.get<std::string>("Gradient") +
+                                  "; valid: Gradient = standard, or Standard Offset In PPE = false");
+    if (list.get<std::string>("Free Surface Pressure") != "zero")
+      throw std::invalid_argument(why + "which needs p = 0 on the surface (then pmin_i = 0 beside it), but "
+                                  "Scheme/Free Surface Pressure = " + list.get<std::string>("Free Surface Pressure") +
+                                  "; valid: Free Surface Pressure = zero, or Standard Offset In PPE = false");
+    check_offset_coupling(list, why, "Standard Offset In PPE");
   }
   if (list.get<std::string>("Gradient Correction Scope") != "all" && !list.get<bool>("Gradient Correction"))
     throw std::invalid_argument("Scheme/Gradient Correction Scope = " + list.get<std::string>("Gradient Correction Scope") +
@@ -206,6 +228,7 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.gradient_wendland = list.get<std::string>("Gradient Kernel") == "wendland";
   s.gradient_correction = list.get<bool>("Gradient Correction");
   s.cmps_offset_in_ppe = list.get<bool>("CMPS Offset In PPE");
+  s.standard_offset_in_ppe = list.get<bool>("Standard Offset In PPE");
   s.gc_max_condition = list.get<double>("Gradient Correction Max Condition");
   s.gc_surface_only = list.get<std::string>("Gradient Correction Scope") == "surface";
   s.beta = list.get<double>("Free Surface Beta");

@@ -20,6 +20,9 @@ struct Scheme {
   bool cmps_clip_negative = true;      ///< CMPS takes negative pressures as 0 (no attracting pairs)
   double cmps_offset_scale = 1.0;  ///< s of the CMPS term s 2 (p_i - C): 1 = CMPS (a diagnostic otherwise)
   bool cmps_offset_in_ppe = false;  ///< the PPE matrix also holds the divergence of CMPS's term 2 p_i G_i
+  /// the PPE matrix also holds the divergence of the standard gradient's term (p_i - pmin_i) G_i on the rows
+  /// beside the free surface, where pmin_i = 0 makes it p_i G_i (doc/theory.md)
+  bool standard_offset_in_ppe = false;
   bool gradient_wendland = false;  ///< the gradient's pair weight: Wendland-derived (true) or re/r - 1 (false)
   bool gradient_correction = false;     ///< GC: the gradient's pair sum times the inverse moment matrix C_i
   double gc_max_condition = 20.0;       ///< GC falls back to the uncorrected sum where cond(C_i^-1) exceeds this

@@ -483,6 +483,9 @@ void Simulation<D>::Impl::advance(double dt) {
         PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value, &ppe_workspace);
     if (scheme.cmps_offset_in_ppe)  // what CMPS's term 2 p_i G_i does to the source, in the matrix
       PressurePoisson<D>::add_offset_coupling(s, ps, nl, ops->offset_coupling(ps, nl, !scheme.walls_in_ppe), role);
+    if (scheme.standard_offset_in_ppe)  // the standard gradient's p_i G_i beside the surface, in the matrix
+      PressurePoisson<D>::add_offset_coupling(
+          s, ps, nl, ops->offset_coupling(ps, nl, !scheme.walls_in_ppe, role, role_id(PressureRole::Dirichlet)), role);
     return s;
   };
   PressureSystem sys = assemble();
