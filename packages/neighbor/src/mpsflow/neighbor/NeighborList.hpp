@@ -112,11 +112,31 @@ class NeighborSearch {
       }
     };
 
-    Kokkos::parallel_for("mpsflow::NeighborList::count", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
+    // One pass over the candidates: each row's neighbours go to a padded buffer of `width` slots a row (the
+    // widest row of the last build plus a margin), its count to offsets(i); then the scan and a copy into the
+    // list. A row wider than the buffer (the first build, or a particle crowded past the margin) sends the build
+    // to a second pass that writes the list directly, as the two-pass build did (the counts are already there).
+    // The candidates are visited in the same order either way, so the lists are the same.
+    const int width = row_width_;
+    const bool padded = width > 0 && size_t(n) * size_t(width) <= max_padded_entries;
+    View<int*> pad = padded ? padded_.get(size_t(n) * size_t(width)) : View<int*>();
+    int widest = 0;
+    Kokkos::parallel_reduce("mpsflow::NeighborList::count", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i, int& w) {
       int count = 0;
-      if (active(i)) for_each_candidate(i, [&](int, bool within) { count += within; });
+      if (active(i)) {
+        if (padded) {
+          const size_t base = size_t(i) * size_t(width);
+          for_each_candidate(i, [&](int j, bool within) {
+            if (count < width) pad(base + count) = j;  // a candidate written, kept only if within
+            count += within;
+          });
+        } else {
+          for_each_candidate(i, [&](int, bool within) { count += within; });
+        }
+      }
       offsets(i) = count;
-    });
+      if (count > w) w = count;
+    }, Kokkos::Max<int>(widest));
     Kokkos::parallel_scan("mpsflow::NeighborList::scan", RangePolicy(0, n + 1),
                           KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
                             const int c = i < n ? offsets(i) : 0;
@@ -129,19 +149,31 @@ class NeighborSearch {
     list.neighbors = recycle_ ? neighbors_.get(total)
                               : uninitialized_view<int*>("mpsflow::NeighborList::neighbors", total);
     auto neighbors = list.neighbors;
-    Kokkos::parallel_for("mpsflow::NeighborList::fill", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
-      int pos = offsets(i);
-      const int end = offsets(i + 1);
-      // Write every candidate at pos, advance past the neighbours only (pos < end: never into the next row).
-      if (active(i)) for_each_candidate(i, [&](int j, bool within) {
-        if (pos < end) neighbors(pos) = j;
-        pos += within;
+    if (padded && widest <= width) {
+      Kokkos::parallel_for("mpsflow::NeighborList::compact", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+        const size_t base = size_t(i) * size_t(width);
+        for (int a = offsets(i), k = 0; a < offsets(i + 1); ++a, ++k) neighbors(a) = pad(base + k);
       });
-    });
+    } else {
+      ++second_passes_;
+      Kokkos::parallel_for("mpsflow::NeighborList::fill", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
+        int pos = offsets(i);
+        const int end = offsets(i + 1);
+        // Write every candidate at pos, advance past the neighbours only (pos < end: never into the next row).
+        if (active(i)) for_each_candidate(i, [&](int j, bool within) {
+          if (pos < end) neighbors(pos) = j;
+          pos += within;
+        });
+      });
+    }
+    row_width_ = widest + widest / 4 + 4;  // the next build's buffer: this one's widest row with a margin
     return list;
   }
 
   const CellGrid<D>& grid() const { return grid_; }
+  /// Builds that needed the second pass over the candidates (the first, and any with a row wider than the
+  /// padded buffer).
+  long long second_passes() const { return second_passes_; }
 
   /// With `on`, the list a build() returns shares its storage with the next build's, so that a run's step
   /// allocates no list: only for a caller that is done with each list before it builds the next (the run's
@@ -236,6 +268,10 @@ class NeighborSearch {
   Scratch<int*> fluid_in_cell_{"mpsflow::NeighborSearch::fluid_in_cell"};
   Scratch<int*> offsets_{"mpsflow::NeighborList::offsets"};
   Scratch<int*> neighbors_{"mpsflow::NeighborList::neighbors"};
+  Scratch<int*> padded_{"mpsflow::NeighborList::padded"};  // one pass's rows, `row_width_` slots each
+  int row_width_ = 0;            // slots a row of the padded buffer: 0 until a build has measured its rows
+  long long second_passes_ = 0;
+  static constexpr size_t max_padded_entries = size_t(1) << 28;  // 1 GiB of int: beyond it, two passes
   ParticleSet<D> spare_;        // the reordering's targets: the arrays the last reordering left behind
 
   void make_grid(const ParticleSet<D>& ps, double radius) {
