@@ -47,6 +47,10 @@ class NeighborSearch {
  public:
   /// Largest grid the search accepts; a larger one means particles spread absurdly far (a blow-up).
   static constexpr long long max_cells = 200000000LL;
+  /// Cells a search radius spans: a particle's neighbours lie within this many cells of its own on every
+  /// axis. 2 visits a box of (5/2 radius)^D where 1 visits (3 radius)^D (3D: 15.6 against 27 radius^3 around
+  /// the sphere's 4.2, 1.7 times fewer candidates) for 2^D times the cells.
+  static constexpr int cells_per_radius = 2;
 
   /// Sort the particle set by cell (stable: equal cells keep their current order), so that neighbours
   /// sit close in memory. All views of the set are permuted; ids travel with their particles.
@@ -62,7 +66,7 @@ class NeighborSearch {
 
   /// Build the CSR list of neighbours within radius. Particles need not be sorted, but are much faster
   /// to search when they are. With skip_idle_solids, a wall or dummy particle with no fluid particle in its
-  /// 3^D cells (so none within radius) gets an empty list: it takes part in nothing this step, and most of
+  /// cells within reach (so none within radius) gets an empty list: it takes part in nothing this step, and most of
   /// a dam break's tank is such solid. Fluid lists are unchanged (an idle solid is out of every fluid's reach).
   NeighborList build(const ParticleSet<D>& ps, double radius, bool skip_idle_solids = false) {
     const Index n = ps.size();
@@ -82,21 +86,24 @@ class NeighborSearch {
     const double r2max = radius * radius;
     auto offsets = list.offsets;
 
-    // Visit each particle j != i in the 3^D cells around i: f(j, |r_ij| < radius). The callers use the flag
-    // without a branch: most candidates in the cells are not neighbours, and a branch on each mispredicts often.
+    // Visit each particle j != i in the cells within `reach` cells of i's on every axis (the grid has
+    // cells_per_radius cells a radius): f(j, |r_ij| < radius). Cells that differ only in x are adjacent in
+    // the slot order, so each row of cells along x is one run of slots. The callers use the flag without a
+    // branch: most candidates are not neighbours, and a branch on each mispredicts often.
+    constexpr int reach = cells_per_radius;
     auto for_each_candidate = [=] KOKKOS_FUNCTION(int i, auto&& f) {
-      int ci[D];
-      for (int k = 0; k < D; ++k) ci[k] = grid.axis_cell(x(i, k), k);
-      int lo[D], hi[D];
+      int lo[D], hi[D], c[D];
       for (int k = 0; k < D; ++k) {
-        lo[k] = ci[k] > 0 ? ci[k] - 1 : 0;
-        hi[k] = ci[k] + 1 < grid.dims[k] ? ci[k] + 1 : grid.dims[k] - 1;
+        const int ci = grid.axis_cell(x(i, k), k);
+        lo[k] = ci - reach > 0 ? ci - reach : 0;
+        hi[k] = ci + reach < grid.dims[k] ? ci + reach : grid.dims[k] - 1;
+        c[k] = lo[k];
       }
-      int c[D];
-      for (int k = 0; k < D; ++k) c[k] = lo[k];
       while (true) {
-        const long long l = grid.linear(c);
-        for (int s = cell_start(l); s < cell_start(l + 1); ++s) {
+        c[0] = lo[0];
+        const long long first = grid.linear(c);
+        const int end = cell_start(first + (hi[0] - lo[0]) + 1);
+        for (int s = cell_start(first); s < end; ++s) {
           const int j = sorted(s);
           if (j == i) continue;
           double r2 = 0.0;
@@ -106,7 +113,7 @@ class NeighborSearch {
           }
           f(j, r2 < r2max);
         }
-        int k = 0;
+        int k = 1;
         while (k < D && ++c[k] > hi[k]) { c[k] = lo[k]; ++k; }
         if (k == D) break;
       }
@@ -217,8 +224,8 @@ class NeighborSearch {
       int ci[D], c[D], lo[D], hi[D];
       for (int k = 0; k < D; ++k) {
         ci[k] = grid.axis_cell(x(i, k), k);
-        lo[k] = ci[k] > 0 ? ci[k] - 1 : 0;
-        hi[k] = ci[k] + 1 < grid.dims[k] ? ci[k] + 1 : grid.dims[k] - 1;
+        lo[k] = ci[k] - cells_per_radius > 0 ? ci[k] - cells_per_radius : 0;
+        hi[k] = ci[k] + cells_per_radius < grid.dims[k] ? ci[k] + cells_per_radius : grid.dims[k] - 1;
         c[k] = lo[k];
       }
       int a = 0;
@@ -294,9 +301,9 @@ class NeighborSearch {
         mx = std::max(mn, std::min(mx, bound_hi_[k]));
       }
       grid_.lo[k] = mn;
-      grid_.dims[k] = std::max(1, int(std::floor((mx - mn) / radius)) + 1);
+      grid_.dims[k] = std::max(1, int(std::floor((mx - mn) / (radius / cells_per_radius))) + 1);
     }
-    grid_.h = radius;
+    grid_.h = radius / cells_per_radius;
     grid_.num_cells = 1;
     for (int k = 0; k < D; ++k) grid_.num_cells *= grid_.dims[k];
     if (grid_.num_cells > max_cells)
