@@ -99,8 +99,9 @@ void run(bool lattice, int n_side) {
   }
 }
 
-/// Idle solids: with skip_idle_solids, fluid lists are unchanged, and a solid loses its list only when no
-/// fluid particle is within the radius.
+/// Idle solids: with skip_idle_solids, fluid lists are unchanged, and a solid loses its list exactly when no
+/// fluid particle is within the radius (a decision of the geometry, not of the grid's cells, so that every
+/// decomposition makes it alike).
 template <int D>
 void idle_solids() {
   ParticleSet<D> ps = make_set<D>(true, D == 3 ? 12 : 30, 7);
@@ -129,13 +130,13 @@ void idle_solids() {
       ++solids;
       const bool empty = os(i + 1) == os(i);
       idle += empty;
-      solids_right = solids_right && (empty ? !fluid_near : same);
+      solids_right = solids_right && empty == !fluid_near && (empty || same);
     }
   }
   const std::string what = std::to_string(D) + "D idle solids";
   test::check(fluid_same, what + ": fluid lists unchanged");
   test::check(solids_right && idle > 0, what + ": " + std::to_string(idle) + " of " + std::to_string(solids) +
-                                            " solids skipped, none with fluid in reach");
+                                            " solids skipped: those and only those with no fluid within the radius");
 }
 
 /// A runaway particle (1e7 m away): unbounded, the grid would need ~(1e7 / radius)^D cells and the search

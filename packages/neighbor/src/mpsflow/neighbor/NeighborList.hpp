@@ -65,9 +65,10 @@ class NeighborSearch {
   }
 
   /// Build the CSR list of neighbours within radius. Particles need not be sorted, but are much faster
-  /// to search when they are. With skip_idle_solids, a wall or dummy particle with no fluid particle in its
-  /// cells within reach (so none within radius) gets an empty list: it takes part in nothing this step, and most of
-  /// a dam break's tank is such solid. Fluid lists are unchanged (an idle solid is out of every fluid's reach).
+  /// to search when they are. With skip_idle_solids, a wall or dummy particle with no fluid particle within
+  /// radius gets an empty list (one with no fluid in its cells within reach is not even searched): it takes
+  /// part in nothing this step, and most of a dam break's tank is such solid. Fluid lists are unchanged (an
+  /// idle solid is out of every fluid's reach).
   NeighborList build(const ParticleSet<D>& ps, double radius, bool skip_idle_solids = false) {
     const Index n = ps.size();
     make_grid(ps, radius);
@@ -128,18 +129,22 @@ class NeighborSearch {
     const bool padded = width > 0 && size_t(n) * size_t(width) <= max_padded_entries;
     View<int*> pad = padded ? padded_.get(size_t(n) * size_t(width)) : View<int*>();
     int widest = 0;
+    const auto kind = ps.kind;
     Kokkos::parallel_reduce("mpsflow::NeighborList::count", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i, int& w) {
       int count = 0;
       if (active(i)) {
-        if (padded) {
-          const size_t base = size_t(i) * size_t(width);
-          for_each_candidate(i, [&](int j, bool within) {
-            if (count < width) pad(base + count) = j;  // a candidate written, kept only if within
-            count += within;
-          });
-        } else {
-          for_each_candidate(i, [&](int, bool within) { count += within; });
-        }
+        // A solid with no fluid within the radius is idle whatever its cells hold: a decision of the geometry
+        // alone, the same on any number of ranks (every fluid particle within the radius is there, owned or
+        // a ghost), where the cells' reach depends on the grid that each rank's particles span.
+        const bool idle_unless_fluid = skip_idle_solids && kind(i) != kind_id(Kind::Fluid);
+        int fluid = 0;
+        const size_t base = padded ? size_t(i) * size_t(width) : 0;
+        for_each_candidate(i, [&](int j, bool within) {
+          if (padded && count < width) pad(base + count) = j;  // a candidate written, kept only if within
+          count += within;
+          if (idle_unless_fluid) fluid += within && kind(j) == kind_id(Kind::Fluid);
+        });
+        if (idle_unless_fluid && fluid == 0) count = 0;
       }
       offsets(i) = count;
       if (count > w) w = count;
@@ -167,7 +172,7 @@ class NeighborSearch {
         int pos = offsets(i);
         const int end = offsets(i + 1);
         // Write every candidate at pos, advance past the neighbours only (pos < end: never into the next row).
-        if (active(i)) for_each_candidate(i, [&](int j, bool within) {
+        if (active(i) && pos < end) for_each_candidate(i, [&](int j, bool within) {
           if (pos < end) neighbors(pos) = j;
           pos += within;
         });
