@@ -15,8 +15,8 @@ s = json.load(open(a.run + "/summary.json"))
 lists = s["neighbor_lists"]
 total = lists["builds"] + lists["reuses"]
 share = lists["reuses"] / total if total else 0.0
-print("status: %s; %d steps; neighbour lists: %d builds, %d reuses (%.0f %% reused)"
-      % (s["status"], s["steps"], lists["builds"], lists["reuses"], 100 * share))
+print("status: %s; %d steps; neighbour lists: %d builds, %d reuses (%.0f %% reused), %d builds in two passes"
+      % (s["status"], s["steps"], lists["builds"], lists["reuses"], 100 * share, lists.get("second_passes", -1)))
 ok = s["status"] == "completed" and s["steps"] > 0 and share >= a.min_reuse
 if not ok:
     print("FAIL: the run must complete with at least %.0f %% of its lists reused" % (100 * a.min_reuse))

@@ -280,6 +280,35 @@ void brute_force_check() {
               what + ": catches a missing neighbour");
 }
 
+/// The one-pass build: the first build of a search counts and fills in two passes, the next ones in one (into a
+/// buffer as wide as the last widest row plus a margin); a set crowded past that margin (a lattice squeezed to
+/// 0.6 of its spacing, 4.6 times the neighbours in 3D) falls back to the second pass. Every build's lists equal
+/// brute force. Catches: a padded row cut short, a compaction off by a row, a fallback that is never taken.
+template <int D>
+void one_pass() {
+  const std::string what = std::to_string(D) + "D one-pass build";
+  ParticleSet<D> ps = make_set<D>(true, D == 3 ? 12 : 30, 3);
+  NeighborSearch<D> search;
+  const double radius = 0.21;
+  long long pairs = 0;
+  bool same = matches_brute_force<D>(ps, search.build(ps, radius), radius, &pairs);
+  const long long first = search.second_passes();
+  same = same && matches_brute_force<D>(ps, search.build(ps, radius), radius, &pairs);
+  const long long second = search.second_passes();
+  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+  for (int i = 0; i < ps.size(); ++i)
+    for (int k = 0; k < D; ++k) x(i, k) *= 0.6;
+  Kokkos::deep_copy(ps.x, x);
+  long long crowded_pairs = 0;
+  same = same && matches_brute_force<D>(ps, search.build(ps, radius), radius, &crowded_pairs);
+  const long long third = search.second_passes();
+  same = same && matches_brute_force<D>(ps, search.build(ps, radius), radius, &crowded_pairs);
+  const long long fourth = search.second_passes();
+  test::check(same && first == 1 && second == 1 && third == 2 && fourth == 2 && crowded_pairs > 2 * pairs,
+              what + ": lists equal brute force; second passes after each build " + std::to_string(first) + ", " +
+                  std::to_string(second) + ", " + std::to_string(third) + " (crowded), " + std::to_string(fourth));
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   run<2>(false, 40);
@@ -288,6 +317,8 @@ int main(int argc, char** argv) {
   run<3>(true, 12);
   idle_solids<2>();
   idle_solids<3>();
+  one_pass<2>();
+  one_pass<3>();
   runaway<2>();
   runaway<3>();
   verlet<2>();

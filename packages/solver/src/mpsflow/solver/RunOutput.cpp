@@ -295,6 +295,7 @@ void RunOutput<D>::write_summary(const RunSummary& summary, const RunDescription
      << summary.max_ppe_iterations << ", \"mean\": "
      << (summary.steps ? double(summary.ppe_iterations) / summary.steps : 0.0)
      << "},\n  \"neighbor_lists\": {\"builds\": " << summary.list_builds << ", \"reuses\": " << summary.list_reuses
+     << ", \"second_passes\": " << summary.list_second_passes
      << "},\n  \"particle_steps_per_second\": " << summary.particle_steps_per_second << ",\n  \"seconds\": {";
   for (int c = 0; c < Timers::N; ++c)
     os << (c ? ", " : "") << "\"" << component_name(Component(c)) << "\": " << timers.total(Component(c));

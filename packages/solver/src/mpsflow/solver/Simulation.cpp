@@ -315,7 +315,9 @@ NeighborList Simulation<D>::Impl::neighbor_lists(bool reorder, PhaseRegions* pha
     distribute(reorder, scheme.max_radius());
     if (phase) phase->enter("mpsflow::step::neighbor_search");
     ++summary.list_builds;
-    return search.build(ps, scheme.max_radius(), skip_idle_solids);
+    NeighborList nl = search.build(ps, scheme.max_radius(), skip_idle_solids);
+    summary.list_second_passes = search.second_passes();
+    return nl;
   }
   int stale = verlet->stale(ps);
   if (nranks > 1) stale = global_max(mpi, stale);
@@ -329,6 +331,7 @@ NeighborList Simulation<D>::Impl::neighbor_lists(bool reorder, PhaseRegions* pha
     ++summary.list_reuses;
     if (phase) phase->enter("mpsflow::step::neighbor_search");
   }
+  summary.list_second_passes = search.second_passes();
   return verlet->filter(ps);
 }
 

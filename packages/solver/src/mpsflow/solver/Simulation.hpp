@@ -24,6 +24,7 @@ struct RunSummary {
   double particle_steps_per_second = 0.0;
   long long list_builds = 0;  ///< cell searches for neighbour lists (this run piece: a restart counts anew)
   long long list_reuses = 0;  ///< lists filtered from earlier candidates (Neighbor Search/Skin > 0)
+  long long list_second_passes = 0;  ///< builds whose rows outgrew the one-pass buffer (the first of each piece)
   std::string output_directory;
 };
 
