@@ -523,23 +523,24 @@ mpsflow_mpi_case_test(NAME mpi_verlet_spheric_coarse RANKS 1 2
        --set "Time/Maximum Steps=150" --set "Neighbor Search/Skin=1.0"
   SAME_ARGS --steps 150 --count-steps 150
   CHECK "test/scripts/check_lists.py @RUN@ --min-reuse 0.4")
-# CMPS's term in the PPE (Scheme/CMPS Offset In PPE) on 1 and 2 ranks: the coarse dam break with CMPS-HS-HL, 150
-# steps (0.3 s, the front already disordered): G_j of a ghost neighbour comes from its owner, so 2 ranks give
-# 1 rank's counts and probes (check_lists.py --min-reuse 0: the run completed).
-mpsflow_mpi_case_test(NAME mpi_offset_in_ppe_spheric_coarse RANKS 1 2
-  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
-       --scheme ${schemes}/cmps-hs-hl.xml --set Scheme/Collision/Enabled=true "--set" "Scheme/CMPS Offset In PPE=true"
-       "--set" "Output/Snapshot Interval=0.1" --set "Time/Maximum Steps=150"
-  SAME_ARGS --steps 150 --count-steps 150
-  CHECK "test/scripts/check_lists.py @RUN@ --min-reuse 0")
-# The standard gradient's term beside the surface (Scheme/Standard Offset In PPE) on 1 and 2 ranks, the same
-# 150 steps with MPS-HS-HL: G_j of a ghost neighbour and the Dirichlet roles it is kept for come from the owner.
-mpsflow_mpi_case_test(NAME mpi_standard_offset_spheric_coarse RANKS 1 2
-  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
-       --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true "--set" "Scheme/Standard Offset In PPE=true"
-       "--set" "Output/Snapshot Interval=0.1" --set "Time/Maximum Steps=150"
-  SAME_ARGS --steps 150 --count-steps 150
-  CHECK "test/scripts/check_lists.py @RUN@ --min-reuse 0")
+# Each gradient's term in the PPE on 1 and 2 ranks, the coarse dam break for 150 steps (0.3 s, the front already
+# disordered): CMPS's (Scheme/CMPS Offset In PPE) with CMPS-HS-HL, the standard gradient's beside the surface
+# (Scheme/Standard Offset In PPE) with MPS-HS-HL. G_j of a ghost neighbour (and the Dirichlet roles the standard
+# term is kept for) come from the owner, so 2 ranks give 1 rank's counts and probes (check_lists.py
+# --min-reuse 0: the run completed).
+foreach(variant "mpi_offset_in_ppe_spheric_coarse|cmps-hs-hl|CMPS Offset In PPE"
+                "mpi_standard_offset_spheric_coarse|mps-hs-hl|Standard Offset In PPE")
+  string(REPLACE "|" ";" v "${variant}")
+  list(GET v 0 name)
+  list(GET v 1 scheme)
+  list(GET v 2 option)
+  mpsflow_mpi_case_test(NAME ${name} RANKS 1 2
+    ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
+         --scheme ${schemes}/${scheme}.xml --set Scheme/Collision/Enabled=true "--set" "Scheme/${option}=true"
+         "--set" "Output/Snapshot Interval=0.1" --set "Time/Maximum Steps=150"
+    SAME_ARGS --steps 150 --count-steps 150
+    CHECK "test/scripts/check_lists.py @RUN@ --min-reuse 0")
+endforeach()
 # SIGTERM to one rank stops both at the end of the same step, with the final snapshot and the summary written.
 add_test(NAME mpi_signal_stops_every_rank
          COMMAND bash ${CMAKE_SOURCE_DIR}/test/scripts/mpi_signal.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:mpsflow>

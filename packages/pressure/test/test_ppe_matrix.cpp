@@ -354,15 +354,16 @@ void neighbor_count_rule() {
 /// 0 on the rest and at the Dirichlet particles.
 template <int D, class Dist>
 void standard_term_is_the_gradients(const std::string& what, const ParticleSet<D>& ps, const NeighborList& nl,
-                                    Scheme sch, double d0, const View<int*>& role, const OffsetCoupling<D>& oc, Dist& u01,
-                                    std::mt19937& rng) {
+                                    Scheme sch, double d0, const View<int*>& role, const OffsetCoupling<D>& oc,
+                                    Dist& u01, std::mt19937& rng) {
   const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
   auto hrole = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
   auto hkind = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.kind);
   auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
   View<double*> p("p", ps.size());
   auto hp = Kokkos::create_mirror_view(p);
-  for (int i = 0; i < ps.size(); ++i) hp(i) = hkind(i) == kind_id(Kind::Fluid) && hrole(i) == U ? 1000.0 * (1.0 + u01(rng)) : 0.0;
+  for (int i = 0; i < ps.size(); ++i)
+    hp(i) = hkind(i) == kind_id(Kind::Fluid) && hrole(i) == U ? 1000.0 * (1.0 + u01(rng)) : 0.0;
   Kokkos::deep_copy(p, hp);
   View<double* [D]> g_std("g_std", ps.size()), g_diff("g_diff", ps.size());
   Operators<D>(sch, d0).gradient(ps, p, nl, kAllKinds, kFluidOnly, g_std);
@@ -370,9 +371,8 @@ void standard_term_is_the_gradients(const std::string& what, const ParticleSet<D
   Operators<D>(sch, d0).gradient(ps, p, nl, kAllKinds, kFluidOnly, g_diff);
   auto hs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), g_std);
   auto hd = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), g_diff);
-  View<double*> gk[3] = {oc.g[0], oc.g[1], oc.g[2]};
   std::vector<typename View<double*>::HostMirror> hg;
-  for (int k = 0; k < D; ++k) hg.push_back(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), gk[k]));
+  for (int k = 0; k < D; ++k) hg.push_back(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), oc.g[k]));
   const double re2 = sch.re_gradient * sch.re_gradient;
   int beside = 0, inner = 0;
   double worst = 0.0, largest = 0.0, stray = 0.0;
@@ -415,7 +415,8 @@ void standard_term_is_the_gradients(const std::string& what, const ParticleSet<D
 template <int D>
 void offset_coupling(bool standard) {
   const std::string what = std::to_string(D) + (standard ? "D standard gradient's term" : "D CMPS term") + " in the PPE";
-  // The standard term reaches re + re_source below the surface on the lattice: a deeper tank has rows beyond
+  // On the lattice the standard term changes rows down to re + re_source below the surface: a deeper tank
+  // keeps rows below that reach
   const double water_top = standard ? 0.8 : 0.4;
   const SceneDescription s = small_tank<D>(false, water_top);
   Scheme sch;
@@ -441,7 +442,8 @@ void offset_coupling(bool standard) {
     PressureSystem s0 = PressurePoisson<D>::assemble(ps, nl, a, role, rhs);
     PressureSystem s1 = PressurePoisson<D>::assemble(ps, nl, a, role, rhs);
     const int B = role_id(PressureRole::Dirichlet);
-    const OffsetCoupling<D> oc = standard ? ops.offset_coupling(ps, nl, true, role, B) : ops.offset_coupling(ps, nl, true);
+    const OffsetCoupling<D> oc =
+        standard ? ops.offset_coupling(ps, nl, true, role, B) : ops.offset_coupling(ps, nl, true);
     PressurePoisson<D>::add_offset_coupling(s1, ps, nl, oc, role);
     HostCsr A0 = to_host(s0.A), A1 = to_host(s1.A), dA = A1;
     for (size_t k = 0; k < dA.v.size(); ++k) dA.v[k] = A1.v[k] - A0.v[k];
