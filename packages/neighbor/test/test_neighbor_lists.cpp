@@ -2,6 +2,7 @@
 /// reordering by cell; the reordering must keep every particle (ids and positions travel together).
 /// Catches: missed cells at grid edges, off-by-one in the scan, a permutation that loses particles.
 #include <algorithm>
+#include <cmath>
 #include <iterator>
 #include <random>
 #include <set>
@@ -41,9 +42,16 @@ bool matches_brute_force(const ParticleSet<D>& ps, const NeighborList& nl, doubl
   auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
   auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.offsets);
   auto nb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.neighbors);
+  auto dist = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.distance);
   const int n = ps.size();
   *pairs = 0;
   for (int i = 0; i < n; ++i) {
+    // Each entry's kept distance is |r_j - r_i| at the current positions.
+    for (int a = off(i); a < off(i + 1); ++a) {
+      double r2 = 0;
+      for (int k = 0; k < D; ++k) r2 += (x(nb(a), k) - x(i, k)) * (x(nb(a), k) - x(i, k));
+      if (!(a < int(dist.extent(0)) && dist(a) == std::sqrt(r2))) return false;
+    }
     std::set<int> expect, got(&nb(off(i)), &nb(0) + off(i + 1));
     for (int j = 0; j < n; ++j) {
       if (j == i) continue;
@@ -269,6 +277,16 @@ void brute_force_check() {
   }
   test::check(corrupt(far), what + ": catches a neighbour beyond the radius (and so one missing)");
   test::check(corrupt(nb(off(row))), what + ": catches a duplicate");
+  {  // the row's last distance one unit in the last place off: what a loop reading stale distances would see
+    NeighborList bad = nl;
+    bad.distance = View<double*>("bad_distance", nl.distance.extent(0));
+    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.distance);
+    h(off(row + 1) - 1) = std::nextafter(h(off(row + 1) - 1), 1e9);
+    Kokkos::deep_copy(bad.distance, h);
+    Index first = -2;
+    test::check(brute_force_mismatches<D>(ps, bad, radius, ps.size(), &first) == 1 && first == row,
+                what + ": catches a kept distance one ulp off");
+  }
   NeighborList short_list = nl;  // the row's count one short: its last neighbour missing, the next row shifted
   short_list.offsets = View<int*>("short", nl.offsets.extent(0));
   auto so = Kokkos::create_mirror_view(short_list.offsets);

@@ -13,13 +13,36 @@
 
 namespace mpsflow {
 
-/// Neighbours j != i with |r_j - r_i| < radius, in CSR form.
+/// Neighbours j != i with |r_j - r_i| < radius, in CSR form, with each pair's distance.
 struct NeighborList {
   View<int*> offsets;    ///< size n + 1
   View<int*> neighbors;  ///< size offsets(n)
+  /// |r_j - r_i| of each entry at the positions the list was made at (fill_distances), computed once for the
+  /// pair loops of the step that all read them at those positions (number density, source, PPE, gradient):
+  /// valid until the particles move. Loops that run after a position update compute their own.
+  View<double*> distance;
   double radius = 0.0;
   Index num_particles() const { return offsets.extent(0) == 0 ? 0 : Index(offsets.extent(0) - 1); }
 };
+
+/// nl.distance = |r_j - r_i| of every entry at the current positions, into `storage` (at least as long as the
+/// list). The expression is the one the pair loops used before the distances were kept, so their sums are
+/// bitwise those of computing it in each loop.
+template <int D>
+void fill_distances(const ParticleSet<D>& ps, NeighborList& nl, View<double*> storage) {
+  const Index n = nl.num_particles();
+  nl.distance = Kokkos::subview(storage, std::make_pair(size_t(0), nl.neighbors.extent(0)));
+  const auto x = ps.x;
+  const auto off = nl.offsets;
+  const auto nb = nl.neighbors;
+  auto dist = nl.distance;
+  Kokkos::parallel_for("mpsflow::NeighborList::distances", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+    for (int a = off(i); a < off(i + 1); ++a) {
+      const Vec<D> r = difference<D>(x, i, nb(a));
+      dist(a) = Kokkos::Experimental::sqrt(dot(r, r));
+    }
+  });
+}
 
 /// A uniform grid of cubic cells of side >= radius over the bounding box of the particles.
 template <int D>
@@ -69,7 +92,8 @@ class NeighborSearch {
   /// radius gets an empty list (one with no fluid in its cells within reach is not even searched): it takes
   /// part in nothing this step, and most of a dam break's tank is such solid. Fluid lists are unchanged (an
   /// idle solid is out of every fluid's reach).
-  NeighborList build(const ParticleSet<D>& ps, double radius, bool skip_idle_solids = false) {
+  /// With `distances` (the default), the list carries each pair's distance (NeighborList::distance).
+  NeighborList build(const ParticleSet<D>& ps, double radius, bool skip_idle_solids = false, bool distances = true) {
     const Index n = ps.size();
     make_grid(ps, radius);
     compute_cells(ps);
@@ -179,6 +203,9 @@ class NeighborSearch {
       });
     }
     row_width_ = widest + widest / 4 + 4;  // the next build's buffer: this one's widest row with a margin
+    if (distances)
+      fill_distances(ps, list, recycle_ ? distances_.get(total)
+                                        : uninitialized_view<double*>("mpsflow::NeighborList::distance", total));
     return list;
   }
 
@@ -280,6 +307,7 @@ class NeighborSearch {
   Scratch<int*> fluid_in_cell_{"mpsflow::NeighborSearch::fluid_in_cell"};
   Scratch<int*> offsets_{"mpsflow::NeighborList::offsets"};
   Scratch<int*> neighbors_{"mpsflow::NeighborList::neighbors"};
+  Scratch<double*> distances_{"mpsflow::NeighborList::distance"};
   Scratch<int*> padded_{"mpsflow::NeighborList::padded"};  // one pass's rows, `row_width_` slots each
   int row_width_ = 0;            // slots a row of the padded buffer: 0 until a build has measured its rows
   long long second_passes_ = 0;
@@ -405,6 +433,7 @@ class NeighborSearch {
 /// `rows` particles (the owned ones; a ghost's list misses neighbours beyond the halo), the listed neighbours
 /// must be distinct, j != i, and exactly the particles within radius. A solid particle with an empty list is an
 /// idle solid (NeighborSearch::build with skip_idle_solids) and passes when no fluid particle is within radius.
+/// Where the list carries distances, each must be the pair's distance at the current positions, to the bit.
 /// Returns the number of rows that fail; *first_bad gets the lowest such row (or -1).
 template <int D>
 Index brute_force_mismatches(const ParticleSet<D>& ps, const NeighborList& nl, double radius, Index rows,
@@ -414,6 +443,8 @@ Index brute_force_mismatches(const ParticleSet<D>& ps, const NeighborList& nl, d
   const auto kind = ps.kind;
   const auto off = nl.offsets;
   const auto nb = nl.neighbors;
+  const auto dist = nl.distance;
+  const bool has_distance = dist.extent(0) >= nb.extent(0);
   const double r2max = radius * radius;
   auto r2 = [=] KOKKOS_FUNCTION(int i, int j) {
     double s = 0.0;
@@ -429,6 +460,8 @@ Index brute_force_mismatches(const ParticleSet<D>& ps, const NeighborList& nl, d
         for (int a = off(i); a < off(i + 1) && ok; ++a) {
           const int j = nb(a);
           ok = j >= 0 && j < n && j != i && r2(i, j) < r2max;
+          // The kept distance is the one the pair loops would compute at these positions, to the bit.
+          if (ok && has_distance) ok = dist(a) == Kokkos::Experimental::sqrt(dot(difference<D>(x, i, j), difference<D>(x, i, j)));
           for (int c = off(i); c < a && ok; ++c) ok = nb(c) != j;  // distinct
         }
         const bool idle = len == 0 && kind(i) != kind_id(Kind::Fluid);

@@ -52,12 +52,13 @@ class VerletList {
 
   /// New candidates at the current positions: the cell search at radius + skin.
   void rebuild(const ParticleSet<D>& ps, NeighborSearch<D>& search, bool skip_idle_solids) {
-    candidates_ = search.build(ps, search_radius(), skip_idle_solids);
+    candidates_ = search.build(ps, search_radius(), skip_idle_solids, false);  // distances: each filter's own
     built_size_ = ps.size();
     if (x_built_.extent(0) != size_t(built_size_)) x_built_ = View<double* [D]>("mpsflow::VerletList::x_built", built_size_);
     Kokkos::deep_copy(x_built_, Kokkos::subview(ps.x, std::make_pair(0, int(built_size_)), Kokkos::ALL));
     const size_t cap = candidates_.neighbors.extent(0);
     if (list_.neighbors.extent(0) < cap) list_.neighbors = View<int*>("mpsflow::VerletList::neighbors", cap);
+    if (distance_.extent(0) < cap) distance_ = View<double*>("mpsflow::VerletList::distance", cap);
     if (list_.offsets.extent(0) != size_t(built_size_ + 1))
       list_.offsets = View<int*>("mpsflow::VerletList::offsets", built_size_ + 1);
     list_.radius = radius_;
@@ -107,6 +108,7 @@ class VerletList {
         pos += within(i, j);
       }
     });
+    fill_distances(ps, list_, distance_);
     return list_;
   }
 
@@ -118,6 +120,7 @@ class VerletList {
   NeighborList candidates_;   ///< within radius + skin at the build
   View<double* [D]> x_built_;  ///< positions at the build
   NeighborList list_;          ///< the filtered list's buffers (capacity: the candidates)
+  View<double*> distance_;     ///< the filtered list's distances (capacity: the candidates)
 };
 
 }  // namespace mpsflow

@@ -137,16 +137,12 @@ class Operators {
 
   /// n_i = sum_j w(r_ij), all kinds.
   void number_density(const ParticleSet<D>& ps, const NeighborList& nl, View<double*> n) const {
-    const auto x = ps.x;
     const auto off = nl.offsets;
-    const auto nb = nl.neighbors;
     const double re = scheme_.re_number_density;
+    const auto dist = nl.distance;
     Kokkos::parallel_for("mpsflow::Operators::number_density", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       double s = 0.0;
-      for (int a = off(i); a < off(i + 1); ++a) {
-        const int j = nb(a);
-        s += kernel_w(Kokkos::Experimental::sqrt(dot(difference<D>(x, i, j), difference<D>(x, i, j))), re);
-      }
+      for (int a = off(i); a < off(i + 1); ++a) s += kernel_w(dist(a), re);
       n(i) = s;
     });
   }
@@ -174,14 +170,15 @@ class Operators {
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
     const double re = scheme_.re_source;
+    const auto dist = nl.distance;
     Kokkos::parallel_for("mpsflow::Operators::number_density_rate", RangePolicy(0, ps.size()),
                          KOKKOS_LAMBDA(const int i) {
                            double s = 0.0;
                            for (int a = off(i); a < off(i + 1); ++a) {
                              const int j = nb(a);
-                             const Vec<D> r = difference<D>(x, i, j);
-                             const double rr = Kokkos::Experimental::sqrt(dot(r, r));
+                             const double rr = dist(a);
                              if (rr >= re) continue;
+                             const Vec<D> r = difference<D>(x, i, j);
                              double ru = 0.0;
                              for (int k = 0; k < D; ++k) ru += r[k] * (u(j, k) - u(i, k));
                              s += kernel_dw(rr, re) * ru / rr;
@@ -193,19 +190,18 @@ class Operators {
   /// out_i = <lap phi>_i over neighbours whose kind is in mask, for particles whose kind is in targets.
   void laplacian(const ParticleSet<D>& ps, const View<double*>& phi, const NeighborList& nl, KindMask mask,
                  KindMask targets, View<double*> out) const {
-    const auto x = ps.x;
     const auto kind = ps.kind;
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
     const auto a_of = laplacian_coefficient();
+    const auto dist = nl.distance;
     Kokkos::parallel_for("mpsflow::Operators::laplacian", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       if (!in_mask(targets, kind(i))) return;
       double s = 0.0;
       for (int a = off(i); a < off(i + 1); ++a) {
         const int j = nb(a);
         if (!in_mask(mask, kind(j))) continue;
-        const Vec<D> r = difference<D>(x, i, j);
-        s += a_of(Kokkos::Experimental::sqrt(dot(r, r))) * (phi(j) - phi(i));
+        s += a_of(dist(a)) * (phi(j) - phi(i));
       }
       out(i) = s;
     });
@@ -213,20 +209,19 @@ class Operators {
 
   /// acc_i += nu <lap u>_i for fluid particles (neighbours of every kind; solids carry their own u).
   void add_viscous_acceleration(const ParticleSet<D>& ps, const NeighborList& nl, View<double* [D]> acc) const {
-    const auto x = ps.x;
     const auto u = ps.u;
     const auto kind = ps.kind;
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
     const auto a_of = laplacian_coefficient();
     const double nu = scheme_.nu;
+    const auto dist = nl.distance;
     Kokkos::parallel_for("mpsflow::Operators::viscosity", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       if (kind(i) != kind_id(Kind::Fluid)) return;
       double s[D] = {};
       for (int a = off(i); a < off(i + 1); ++a) {
         const int j = nb(a);
-        const Vec<D> r = difference<D>(x, i, j);
-        const double c = a_of(Kokkos::Experimental::sqrt(dot(r, r)));
+        const double c = a_of(dist(a));
         for (int k = 0; k < D; ++k) s[k] += c * (u(j, k) - u(i, k));
       }
       for (int k = 0; k < D; ++k) acc(i, k) += nu * s[k];
@@ -247,6 +242,7 @@ class Operators {
     auto p = ps.p;
     const double re = scheme_.re_gradient;
     const bool clip = scheme_.solid_pressure_floor;
+    const auto dist = nl.distance;
     double a[D];
     for (int k = 0; k < D; ++k) a[k] = accel[k];
     Kokkos::parallel_for("mpsflow::Operators::solid_pressure", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
@@ -256,7 +252,7 @@ class Operators {
         const int j = nb(q);
         if (kind(j) != kind_id(Kind::Fluid)) continue;
         const Vec<D> r = difference<D>(x, i, j);  // r_f - r_s
-        const double w = kernel_w(Kokkos::Experimental::sqrt(dot(r, r)), re);
+        const double w = kernel_w(dist(q), re);
         double h = 0.0;
         for (int k = 0; k < D; ++k) h -= a[k] * r[k];  // a . (r_s - r_f)
         ws += w;
@@ -282,6 +278,7 @@ class Operators {
     const double re = scheme_.re_number_density;
     const double surface_n = scheme_.beta * c_.n0_number_density;
     const double half = 0.5 * d0_;
+    const auto dist = nl.distance;
     double a[D];
     for (int k = 0; k < D; ++k) a[k] = accel[k];
     Kokkos::parallel_for("mpsflow::Operators::surface_pressure", RangePolicy(0, ps.num_owned),
@@ -291,7 +288,7 @@ class Operators {
                            double m[D] = {};
                            for (int q = off(i); q < off(i + 1); ++q) {
                              const Vec<D> r = difference<D>(x, i, nb(q));
-                             const double w = kernel_w(Kokkos::Experimental::sqrt(dot(r, r)), re);
+                             const double w = kernel_w(dist(q), re);
                              for (int k = 0; k < D; ++k) m[k] += r[k] * w;
                            }
                            double len2 = 0.0, am = 0.0;
@@ -323,12 +320,13 @@ class Operators {
     const double re = scheme_.re_source;
     const double hs_scale = rho / (c_.n0_source * dt);
     const auto a_of = sc.wall;
+    const auto dist = nl.distance;
     Kokkos::parallel_for("mpsflow::Operators::hs_source", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       double s = 0.0;
       for (int q = off(i); q < off(i + 1); ++q) {
         const int j = nb(q);
         const Vec<D> r = difference<D>(x, i, j);
-        const double rr = Kokkos::Experimental::sqrt(dot(r, r));
+        const double rr = dist(q);
         double ru = 0.0;
         for (int k = 0; k < D; ++k) ru += r[k] * (u(j, k) - u(i, k));
         if (solid_flux && kind(j) != kind_id(Kind::Fluid))
@@ -374,6 +372,7 @@ class Operators {
     const double scale = s * double(D) / c_.n0_gradient_weight;
     const bool wendland = scheme_.gradient_wendland;  // G_i is the gradient's own sum: its weight
     const auto g = oc;
+    const auto dist = nl.distance;
     Kokkos::parallel_for("mpsflow::Operators::offset_coupling", RangePolicy(0, ps.num_owned), KOKKOS_LAMBDA(const int i) {
       double sum[3] = {0, 0, 0};
       bool beside = !beside_surface_only;
@@ -382,7 +381,7 @@ class Operators {
           const int j = nb(a);
           const Vec<D> r = difference<D>(x, i, j);
           const double r2 = dot(r, r);
-          const double w = gradient_weight(Kokkos::Experimental::sqrt(r2), re, wendland);
+          const double w = gradient_weight(dist(a), re, wendland);
           if (w == 0.0) continue;
           if (beside_surface_only && kind(j) == kind_id(Kind::Fluid) && role(j) == dirichlet) beside = true;
           for (int k = 0; k < D; ++k) sum[k] += r[k] / r2 * w;
@@ -662,6 +661,7 @@ class Operators {
     const double surface_n = scheme_.beta * c_.n0_number_density;
     const auto nd = ps.n;
     const double max_condition = scheme_.gc_max_condition;
+    const auto dist = nl.distance;
     Kokkos::parallel_for("mpsflow::Operators::gradient", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       if (!in_mask(targets, kind(i))) return;
       double g[3] = {0, 0, 0};
@@ -671,7 +671,7 @@ class Operators {
         if (!in_mask(mask, kind(j))) continue;
         const Vec<D> r = difference<D>(x, i, j);
         const double r2 = dot(r, r);
-        const double w = gradient_weight(Kokkos::Experimental::sqrt(r2), re, wendland);
+        const double w = gradient_weight(dist(a), re, wendland);
         if (w == 0.0) continue;
         double dp;
         if (model == cmps) {

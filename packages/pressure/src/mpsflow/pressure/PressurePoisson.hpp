@@ -273,17 +273,15 @@ class PressurePoisson {
       if (row_of(i) >= 0) particle_of(row_of(i)) = i;
     });
 
-    const auto x = ps.x;
     const auto off = nl.offsets;
     const auto nb = nl.neighbors;
+    const auto dist = nl.distance;
     View<size_t*> row_ptr = w.row_ptr.get(num_rows + 1);
     Kokkos::parallel_for("mpsflow::PPE::count", RangePolicy(0, num_rows), KOKKOS_LAMBDA(const int r) {
       const int i = particle_of(r);
       size_t c = 1;
       for (int k = off(i); k < off(i + 1); ++k) {
-        const int j = nb(k);
-        const Vec<D> d = difference<D>(x, i, j);
-        if (role(j) == U && a_of(Kokkos::Experimental::sqrt(dot(d, d))) > 0.0) ++c;
+        if (role(nb(k)) == U && a_of(dist(k)) > 0.0) ++c;
       }
       row_ptr(r) = c;
     });
@@ -311,8 +309,7 @@ class PressurePoisson {
       for (int k = off(i); k < off(i + 1); ++k) {
         const int j = nb(k);
         if (role(j) == X) continue;
-        const Vec<D> d = difference<D>(x, i, j);
-        const double a = a_of(Kokkos::Experimental::sqrt(dot(d, d)));
+        const double a = a_of(dist(k));
         if (a <= 0.0) continue;
         diag += a;
         touch |= role(j) == B;
@@ -490,6 +487,7 @@ class PressurePoisson {
     const auto b = sys.b;
     const auto value = sys.dirichlet_value;
     const bool has_value = value.extent(0) > 0;
+    const auto dist = nl.distance;
     Kokkos::parallel_for("mpsflow::PPE::offset_coupling", RangePolicy(0, sys.num_unknowns), KOKKOS_LAMBDA(const int r) {
       const int i = particle_of(r);
       if (kind(i) != kind_id(Kind::Fluid)) return;
@@ -498,7 +496,7 @@ class PressurePoisson {
         const int j = nb(q);
         const Vec<D> d = difference<D>(x, i, j);
         const bool solid = kind(j) != kind_id(Kind::Fluid);
-        const double c = oc.pair(Kokkos::Experimental::sqrt(dot(d, d)), solid);
+        const double c = oc.pair(dist(q), solid);
         if (c == 0.0) continue;
         double dgi = 0.0, dgj = 0.0;
         for (int k = 0; k < D; ++k) {

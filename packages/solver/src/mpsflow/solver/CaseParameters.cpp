@@ -639,9 +639,10 @@ double available_memory_bytes() {
 }  // namespace
 
 void check_memory(const ParameterList& params, const std::string& source) {
-  // Peak resident memory measured on the dam-break cases (scripts, doc/performance.md): 0.79 kB per
-  // particle in 3D over a 45 MB base; 1 kB leaves a margin and serves 2D, which needs less.
-  const double bytes_per_particle = 1024.0, base = 64.0 * 1024 * 1024;
+  // Peak resident memory measured on the dam-break cases (doc/performance.md, "Memory per particle"): 1.10 kB
+  // per particle in 3D with the kept pair distances, over a 56 MB base; 1.5 kB leaves a margin for the lists and
+  // the PPE growing in a violent flow, and serves 2D, which needs less.
+  const double bytes_per_particle = 1536.0, base = 64.0 * 1024 * 1024;
   const int dim = params.get<int>("Dimension");
   ParameterList scene_copy = params.sublist("Scene");
   const SceneDescription scene = SceneDescription::from_parameters(scene_copy, dim);
