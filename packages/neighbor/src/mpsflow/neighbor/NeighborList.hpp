@@ -461,7 +461,10 @@ Index brute_force_mismatches(const ParticleSet<D>& ps, const NeighborList& nl, d
           const int j = nb(a);
           ok = j >= 0 && j < n && j != i && r2(i, j) < r2max;
           // The kept distance is the one the pair loops would compute at these positions, to the bit.
-          if (ok && has_distance) ok = dist(a) == Kokkos::Experimental::sqrt(dot(difference<D>(x, i, j), difference<D>(x, i, j)));
+          if (ok && has_distance) {
+            const Vec<D> r = difference<D>(x, i, j);
+            ok = dist(a) == Kokkos::Experimental::sqrt(dot(r, r));
+          }
           for (int c = off(i); c < a && ok; ++c) ok = nb(c) != j;  // distinct
         }
         const bool idle = len == 0 && kind(i) != kind_id(Kind::Fluid);
