@@ -21,12 +21,12 @@
 namespace {
 void usage(std::ostream& os) {
   os << "usage: mpsflow CASE.xml [--solver FILE.xml] [--scheme FILE.xml] [--overlay FILE.xml]... [--set KEY=VALUE]...\n"
-        "       mpsflow --restart RUN/checkpoints/checkpoint-STEP.h5|RUN [--set KEY=VALUE]...\n"
+        "       mpsflow --restart RUN/checkpoints/checkpoint-STEP.h5|RUN [--solver FILE.xml] [--set KEY=VALUE]...\n"
         "       mpsflow --print-valid-params\n"
         "  --restart FILE|RUN           continue a run from a checkpoint (for a run directory: its newest) in\n"
-        "                               the run's directory, with the checkpoint's case; --set may change\n"
-        "                               Time/End Time, Time/Maximum Steps, Output/..., Parallel/... and\n"
-        "                               Linear Solver/...\n"
+        "                               the run's directory, with the checkpoint's case; --solver and --set\n"
+        "                               may change Time/End Time, Time/Maximum Steps, Output/..., Parallel/...\n"
+        "                               and Linear Solver/...\n"
         "  --solver/--scheme/--overlay  merge a ParameterList XML over the case (a solver file holds a\n"
         "                               \"Linear Solver\" sublist, a scheme file a \"Scheme\" sublist)\n"
         "  --set KEY=VALUE              override one entry; KEY is a path, e.g. Scheme/Laplacian=standard,\n"
@@ -89,9 +89,9 @@ int main(int argc, char** argv) {
         std::cout, Teuchos::ParameterList::PrintOptions().showDoc(true).indent(2).showTypes(true));
     return 0;
   }
-  if (!restart.empty() && (!case_file.empty() || !overlays.empty())) {
-    std::cerr << "mpsflow: --restart continues the checkpoint's own case: give no case file or overlay with it "
-                 "(only --set)\n";
+  if (!restart.empty() && !case_file.empty()) {
+    std::cerr << "mpsflow: --restart continues the checkpoint's own case: give no case file with it (only "
+                 "--solver, --overlay and --set, for what a restart may change)\n";
     return 2;
   }
   if (case_file.empty() && restart.empty()) {
@@ -110,6 +110,11 @@ int main(int argc, char** argv) {
       source = restart;
       params = mpsflow::case_from_xml(mpsflow::checkpoint_parameters(restart), restart);
       const Teuchos::ParameterList before = *params;
+      // A solver file swaps the PPE solver of a run under way; what else an overlay changes is refused below.
+      for (const auto& f : overlays) {
+        mpsflow::merge_overlay(*params, *mpsflow::read_case(f));
+        source += " + " + f;
+      }
       for (const auto& s : sets) set_one(*params, s, source);
       const std::string run_dir = mpsflow::checkpoint_run_directory(restart).string();
       params->sublist("Output").set("Directory", run_dir);
@@ -120,12 +125,11 @@ int main(int argc, char** argv) {
     } else {
       params = mpsflow::read_case(case_file);
     }
-    for (const auto& f : overlays) {
-      auto extra = mpsflow::read_case(f);
-      mpsflow::merge_overlay(*params, *extra);
-      source += " + " + f;
-    }
     if (restart.empty()) {
+      for (const auto& f : overlays) {
+        mpsflow::merge_overlay(*params, *mpsflow::read_case(f));
+        source += " + " + f;
+      }
       for (const auto& s : sets) {
         set_one(*params, s, source);
         source += " + --set " + s;

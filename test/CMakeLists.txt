@@ -390,6 +390,28 @@ mpsflow_case_test(NAME muelu_reuse_dam_break LABELS verification TIMEOUT 600
        "--set" "Output/Snapshot Interval=0" --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu.xml
        "--set" "Linear Solver/Solver Parameters/Convergence Tolerance=1e-6" "--set" "Linear Solver/Preconditioner Reuse=20"
   CHECK "test/scripts/check_reuse.py out/muelu_reuse_dam_break --min-share 0.8")
+# The reuse preset (input/solvers/cg-muelu-reuse.xml: a hierarchy kept up to 100 solves, one Jacobi sweep by 0.8):
+# the tank's probe A as CG + Jacobi's (both to 1e-8) with most solves reused, and the coarse dam break through its
+# impact at the preset's own tolerance, every solve converged.
+add_test(NAME muelu_reuse_preset_tank COMMAND mpsflow ${tank3} "--set" "Time/End Time=0.1" "--set" "Output/Snapshot Interval=0"
+         --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu-reuse.xml
+         "--set" "Linear Solver/Solver Parameters/Convergence Tolerance=1e-8"
+         --set Output/Directory=out/muelu_reuse_preset_tank WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(muelu_reuse_preset_tank PROPERTIES FIXTURES_SETUP muelu_reuse_preset_tank LABELS verification
+                     ENVIRONMENT "${MPSFLOW_TEST_ENV}" TIMEOUT 300)
+add_test(NAME muelu_reuse_preset_tank_same COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/compare_runs.py
+         out/chebyshev_bound_tank_cg-jacobi out/muelu_reuse_preset_tank --steps 100 --probe-tol 1e-4
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(muelu_reuse_preset_tank_same PROPERTIES
+                     FIXTURES_REQUIRED "chebyshev_bound_tank_cg-jacobi;muelu_reuse_preset_tank" LABELS verification)
+add_test(NAME muelu_reuse_preset_tank_reused COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_reuse.py
+         out/muelu_reuse_preset_tank --min-share 0.9 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(muelu_reuse_preset_tank_reused PROPERTIES FIXTURES_REQUIRED muelu_reuse_preset_tank LABELS verification)
+mpsflow_case_test(NAME muelu_reuse_preset_dam_break LABELS verification TIMEOUT 600
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
+       "--set" "Time/End Time=0.5" "--set" "Output/Snapshot Interval=0"
+       --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu-reuse.xml
+  CHECK "test/scripts/check_reuse.py out/muelu_reuse_preset_dam_break --min-share 0.8")
 add_test(NAME input_rejects_unknown_muelu_parameter COMMAND mpsflow ${tank3} --solver
          ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu.xml "--set" "Linear Solver/Preconditioner Parameters/smoother: typo=1"
          --set Output/Directory=out/muelu_reject WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
@@ -649,6 +671,15 @@ add_test(NAME restart_refuses_scene_change
 set_tests_properties(restart_refuses_scene_change PROPERTIES LABELS "unit;restart" FIXTURES_REQUIRED restart_tank
   ENVIRONMENT "${MPSFLOW_TEST_ENV}"
   PASS_REGULAR_EXPRESSION "checkpoint-0000000100.h5: a restart cannot change the scene or the method: \"Scene/Particle Spacing\" = 0.01 -> 0.02; valid changes: Time/End Time")
+# A restart may swap the PPE solver by a solver file (--solver) and change nothing else by an overlay: 10 steps
+# from the tank's checkpoint with CG + Chebyshev, then a scheme file refused naming its entry.
+add_test(NAME restart_solver_swap
+         COMMAND bash ${CMAKE_SOURCE_DIR}/test/scripts/restart_solver_swap.sh $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/out/restart_tank/restarted/checkpoints/checkpoint-0000000100.h5
+                 ${CMAKE_BINARY_DIR}/out/restart_solver_swap
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(restart_solver_swap PROPERTIES LABELS "unit;restart" FIXTURES_REQUIRED restart_tank
+  ENVIRONMENT "${MPSFLOW_TEST_ENV}" PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
 # A checkpoint from 2 ranks restarted on 3 and on 1 (the 3D tank, 100 + 145 steps) against 1 rank straight: the
 # ranks sum in another order, so the PPE stops at other iterates of the same matrix; allowed 1e-6 of each field's
 # scale (measured: pressure 1.6e-13, probe A 8e-15 of theirs).

@@ -113,15 +113,32 @@ RunOutput<D>::RunOutput(fs::path dir, std::vector<ProbeDefinition> probes, MPI_C
   }
   if (!root_) return;
   xdmf_ = std::make_unique<io::XdmfIndex>((dir_ / "particles.xdmf").string());
+  open_step_log();
+  open_probe_csv();
+  flush();
+}
+
+template <int D>
+void RunOutput<D>::open_step_log() {
   step_log_.open(dir_ / "steps.csv");
   step_log_ << "step,time,dt,ppe_iterations,ppe_residual,ppe_converged,unknowns,dirichlet,pinned_clusters,"
                "t_neighbor,t_operators,t_assembly,t_preconditioner,t_solve,t_output,t_pinning,t_matrix,t_step,fluid,rms_speed,"
                "max_speed,cluster_sweeps,cluster_rounds,preconditioner_reused\n";
+}
+
+template <int D>
+void RunOutput<D>::open_probe_csv() {
   probe_csv_.open(dir_ / "probes.csv");
   probe_csv_ << "time";
   for (const auto& p : probes_) probe_csv_ << "," << p.name;
   probe_csv_ << "\n";
-  flush();
+}
+
+template <int D>
+void RunOutput<D>::write_probe_row(size_t row) {
+  probe_csv_ << std::setprecision(8) << probe_time_[row];
+  for (size_t k = 0; k < probes_.size(); ++k) probe_csv_ << "," << std::setprecision(10) << probe_values_[k][row];
+  probe_csv_ << "\n";
 }
 
 template <int D>
@@ -147,14 +164,29 @@ void RunOutput<D>::resume_from(const RunState& state) {
   }
   xdmf_ = std::make_unique<io::XdmfIndex>((dir_ / "particles.xdmf").string());
   xdmf_->restore(snapshot_times_, files, snapshot_particles_);
+  // A log that is gone (a checkpoint copied or moved without its run) starts again with its header: steps.csv
+  // from the checkpoint's step on, probes.csv whole, from the probe history the checkpoint holds.
+  const bool have_steps = fs::is_regular_file(dir_ / "steps.csv") && fs::file_size(dir_ / "steps.csv") > 0;
+  const bool have_probes = fs::is_regular_file(dir_ / "probes.csv") && fs::file_size(dir_ / "probes.csv") > 0;
   for (const char* log : {"steps.csv", "probes.csv"}) {
+    if (!(std::string(log) == "steps.csv" ? have_steps : have_probes)) {
+      std::cerr << "warning: " << (dir_ / log).string() << " was missing: a new one starts at the checkpoint"
+                << (std::string(log) == "probes.csv" ? " with the probe history it holds" : "'s step") << "\n";
+      continue;
+    }
     const long long kept = truncate_log(dir_ / log, state.step);
     if (kept < state.step)
       std::cerr << "warning: " << (dir_ / log).string() << " held " << kept << " of the " << state.step
                 << " rows before the checkpoint; the rows of the restarted steps follow them\n";
   }
-  step_log_.open(dir_ / "steps.csv", std::ios::app);
-  probe_csv_.open(dir_ / "probes.csv", std::ios::app);
+  if (have_steps) step_log_.open(dir_ / "steps.csv", std::ios::app);
+  else open_step_log();
+  if (have_probes) {
+    probe_csv_.open(dir_ / "probes.csv", std::ios::app);
+  } else {
+    open_probe_csv();
+    for (size_t row = 0; row < probe_time_.size(); ++row) write_probe_row(row);
+  }
   flush();
 }
 
@@ -225,9 +257,7 @@ void RunOutput<D>::sample_probes(const ParticleSet<D>& ps, double t) {
   for (size_t k = 0; k < probes_.size(); ++k)
     probe_values_[k].push_back(sample_probe<D>(ps, probes_[k], mpi_, &probe_scratch_));
   if (!root_) return;
-  probe_csv_ << std::setprecision(8) << t;
-  for (size_t k = 0; k < probes_.size(); ++k) probe_csv_ << "," << std::setprecision(10) << probe_values_[k].back();
-  probe_csv_ << "\n";
+  write_probe_row(probe_time_.size() - 1);
   probe_csv_.flush();
   check_written(probe_csv_, dir_ / "probes.csv");
 }

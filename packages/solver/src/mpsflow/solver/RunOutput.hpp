@@ -81,6 +81,9 @@ class RunOutput {
 
  private:
   void resume_from(const RunState& state);
+  void open_step_log();   // a new steps.csv with its header
+  void open_probe_csv();  // a new probes.csv with its header
+  void write_probe_row(size_t row);  // the probe history's row `row` as a probes.csv line
   void write_summary(const RunSummary& summary, const RunDescription& run, long long escaped_here,
                      long long repartitions, const Timers& timers, const ParticleSet<D>& ps) const;
 
