@@ -21,7 +21,7 @@ done
 /usr/bin/python3 - "$REPEAT" $THREADS <<'PY'
 import csv, statistics, sys
 rep, threads = int(sys.argv[1]), sys.argv[2:]
-cols = ["t_neighbor", "t_operators", "t_pinning", "t_assembly", "t_matrix", "t_preconditioner", "t_solve", "t_step"]
+cols = ["t_neighbor", "t_operators", "t_pinning", "t_assembly", "t_matrix", "t_preconditioner", "t_solve", "t_output", "t_step"]
 def medians(path):
     rows = list(csv.DictReader(open(path)))[1:]  # steps 2.. (the first builds everything once)
     return {c: statistics.median(float(r[c]) for r in rows) for c in cols}

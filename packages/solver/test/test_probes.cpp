@@ -2,9 +2,15 @@
 /// l < k), in 2D and 3D, with the line on a lattice column and between columns: both height methods against
 /// the film's thickness k d0, the one-layer film that the number-density method cannot see, a droplet above
 /// a gap that the column volume must not count, and a dry line.
+/// ProbeSampler (every probe of a step in three passes) against the probes one by one, to the bit, on a film
+/// with walls and random pressures: pressure points of both sample kinds and radii, one out of reach (NaN),
+/// gauges of both methods, in mixed order.
 /// Catches: a wrong normalisation of the cone, a method that reads the top particle's centre instead of the
 /// surface, a connected-column walk that takes spray or stops inside the film.
 #include <array>
+#include <cmath>
+#include <cstring>
+#include <random>
 #include <vector>
 
 #include "TestSupport.hpp"
@@ -96,11 +102,65 @@ void run() {
   const auto dry = film<D>(0, true);  // the droplet alone, 4 d0 up: nothing connected to the floor
   test::check(sample_water_height<D>(dry, gauge<D>(0.0, true)) == 0.0, dim + "column volume: a dry line reads 0");
 }
+
+ProbeDefinition point(double x, double y, double z, double radius_d0, bool wall) {
+  ProbeDefinition p;
+  p.name = "P";
+  p.position[0] = x * kD0;
+  p.position[1] = y * kD0;
+  p.position[2] = z * kD0;
+  p.radius = radius_d0 * kD0;
+  p.include_wall = wall;
+  return p;
+}
+
+template <int D>
+void sampler_matches_single() {
+  const std::string dim = std::to_string(D) + "D ";
+  auto ps = film<D>(4, true);
+  {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-500.0, 3000.0);
+    auto kind = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.kind);
+    auto p = Kokkos::create_mirror_view(ps.p);
+    auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+    for (Index i = 0; i < ps.size(); ++i) {
+      p(i) = u(rng);
+      if (x(i, D - 1) < kD0) kind(i) = kind_id(Kind::Wall);  // the lowest layer: a floor sampled or not
+    }
+    Kokkos::deep_copy(ps.kind, kind);
+    Kokkos::deep_copy(ps.p, p);
+  }
+  const double zd = D == 3 ? 1.0 : 0.0;  // the point's last coordinate is the height
+  std::vector<ProbeDefinition> probes = {
+      point(10.0, D == 3 ? 10.0 : 0.6, zd * 0.6, 2.1, true), gauge<D>(0.0, false),
+      point(3.3, D == 3 ? 7.1 : 1.7, zd * 1.7, 1.5, false), gauge<D>(0.5, true),
+      point(10.0, D == 3 ? 10.0 : 60.0, zd * 60.0, 2.1, true),  // out of reach of every particle: NaN
+      point(15.2, D == 3 ? 4.4 : 0.5, zd * 0.5, 1.0, true),     gauge<D>(0.5, false), gauge<D>(0.0, true)};
+  for (auto& p : probes)
+    if (p.type == ProbeDefinition::Type::PressurePoint && D == 2) p.position[2] = 0.0;
+  ProbeSampler<D> sampler(probes);
+  for (int repeat = 0; repeat < 2; ++repeat) {  // the second with the kept buffers
+    const std::vector<double> all = sampler.sample(ps, MPI_COMM_SELF);
+    int same = 0, nan = 0;
+    for (size_t k = 0; k < probes.size(); ++k) {
+      const double one = sample_probe<D>(ps, probes[k]);
+      if (std::isnan(one) && std::isnan(all[k])) ++nan;
+      else if (std::memcmp(&one, &all[k], sizeof(double)) == 0) ++same;
+    }
+    test::check(same + nan == int(probes.size()) && nan == 1,
+                dim + "ProbeSampler: " + std::to_string(same) + " of " + std::to_string(probes.size() - 1) +
+                    " probes to the bit as one by one, the one out of reach NaN in both (" + std::to_string(nan) + ")" +
+                    (repeat ? ", again with its kept buffers" : ""));
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   run<2>();
   run<3>();
+  sampler_matches_single<2>();
+  sampler_matches_single<3>();
   return session.result();
 }

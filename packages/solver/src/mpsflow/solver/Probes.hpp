@@ -123,6 +123,9 @@ double column_volume_height(const std::vector<double>& rh2, const std::vector<do
   return h;
 }
 
+template <int D>
+double water_height_of_line(const std::vector<double>& local, const ProbeDefinition& probe, MPI_Comm comm);
+
 /// `scratch`: the list of near-line particles is kept there from one call to the next (none: a new view).
 template <int D>
 double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& probe, MPI_Comm comm = MPI_COMM_SELF,
@@ -163,8 +166,16 @@ double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& prob
     local[2 * a] = r2;
     local[2 * a + 1] = hx(i, D - 1);
   }
+  return water_height_of_line<D>(local, probe, comm);
+}
+
+/// A water-height gauge from this rank's (r_h^2, z) pairs of the fluid particles within Radius of its line
+/// (collective: every rank's pairs are gathered).
+template <int D>
+double water_height_of_line(const std::vector<double>& local, const ProbeDefinition& probe, MPI_Comm comm) {
   const std::vector<double> all = all_gather(comm, local);
-  count = int(all.size() / 2);
+  const int count = int(all.size() / 2);
+  const double re = probe.radius;
   std::vector<double> rh2(count), z(count);
   for (int a = 0; a < count; ++a) {
     rh2[a] = all[2 * a];
@@ -187,5 +198,138 @@ double sample_probe(const ParticleSet<D>& ps, const ProbeDefinition& probe, MPI_
   return probe.type == ProbeDefinition::Type::WaterHeight ? sample_water_height<D>(ps, probe, comm, scratch)
                                                           : sample_pressure<D>(ps, probe, comm);
 }
+
+/// Every probe of a step in at most three passes over the particles, whatever their number (the probes one by
+/// one take one pass a pressure point and two a gauge: 16 for SPHERIC Test 2's eight and four). One pass sums
+/// every pressure point's weights; one counts and one lists the fluid near any gauge's line, which each gauge
+/// then takes its own from, in the same order. The values are those of sample_probe, to the bit (the same
+/// sums in the same order; `ctest -R probes` compares them). The probes' definitions stay on the device and
+/// the near-line list is kept from one step to the next.
+template <int D>
+class ProbeSampler {
+ public:
+  explicit ProbeSampler(std::vector<ProbeDefinition> probes) : probes_(std::move(probes)) {
+    for (size_t k = 0; k < probes_.size(); ++k)
+      (probes_[k].type == ProbeDefinition::Type::WaterHeight ? gauges_ : points_).push_back(int(k));
+    points_def_ = definitions(points_, "mpsflow::Probe::points");
+    gauges_def_ = definitions(gauges_, "mpsflow::Probe::gauges");
+  }
+
+  /// The value of every probe, in their order (collective when comm has several ranks).
+  std::vector<double> sample(const ParticleSet<D>& ps, MPI_Comm comm) {
+    std::vector<double> out(probes_.size(), 0.0);
+    if (!points_.empty()) sample_points(ps, comm, out);
+    if (!gauges_.empty()) sample_gauges(ps, comm, out);
+    return out;
+  }
+
+ private:
+  /// Per probe: the point (or the line's horizontal position), the radius, and whether walls are sampled.
+  View<double**> definitions(const std::vector<int>& which, const char* label) const {
+    View<double**> d(std::string(label), std::max<size_t>(which.size(), 1), size_t(D + 2));
+    auto h = Kokkos::create_mirror_view(d);
+    for (size_t a = 0; a < which.size(); ++a) {
+      const ProbeDefinition& p = probes_[which[a]];
+      for (int k = 0; k < D; ++k) h(a, k) = p.position[k];
+      h(a, D) = p.radius;
+      h(a, D + 1) = p.include_wall ? 1.0 : 0.0;
+    }
+    Kokkos::deep_copy(d, h);
+    return d;
+  }
+
+  /// sum_j w(r_j) and sum_j w(r_j) p_j of every pressure point, as sample_pressure sums them.
+  struct PointSums {
+    using value_type = double[];
+    using size_type = unsigned;
+    unsigned value_count;
+    View<double**> def;
+    decltype(ParticleSet<D>::x) x;
+    decltype(ParticleSet<D>::p) p;
+    decltype(ParticleSet<D>::kind) kind;
+    KOKKOS_INLINE_FUNCTION void operator()(const int i, value_type sums) const {
+      const bool fluid = kind(i) == kind_id(Kind::Fluid), wall = kind(i) == kind_id(Kind::Wall);
+      if (!fluid && !wall) return;
+      for (unsigned a = 0; 2 * a < value_count; ++a) {
+        if (!fluid && def(a, D + 1) == 0.0) continue;
+        const double re = def(a, D);
+        double r2 = 0.0;
+        for (int k = 0; k < D; ++k) r2 += (x(i, k) - def(a, k)) * (x(i, k) - def(a, k));
+        if (r2 > 1.0001 * re * re) continue;  // w = 0 there, and a sum + 0 is the sum
+        const double w = kernel_w(Kokkos::Experimental::fmax(Kokkos::Experimental::sqrt(r2), 1e-3 * re), re);
+        sums[2 * a] += w;
+        sums[2 * a + 1] += w * p(i);
+      }
+    }
+    KOKKOS_INLINE_FUNCTION void init(value_type sums) const {
+      for (unsigned j = 0; j < value_count; ++j) sums[j] = 0.0;
+    }
+    KOKKOS_INLINE_FUNCTION void join(volatile value_type dst, const volatile value_type src) const {
+      for (unsigned j = 0; j < value_count; ++j) dst[j] += src[j];
+    }
+  };
+
+  void sample_points(const ParticleSet<D>& ps, MPI_Comm comm, std::vector<double>& out) {
+    const size_t K = points_.size();
+    sums_.assign(2 * K, 0.0);
+    PointSums f{unsigned(2 * K), points_def_, ps.x, ps.p, ps.kind};
+    Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged> result(sums_.data(), 2 * K);
+    Kokkos::parallel_reduce("mpsflow::Probe::pressure_points", RangePolicy(0, ps.num_owned), f, result);
+    for (size_t a = 0; a < K; ++a) {
+      const double ws = global_sum(comm, sums_[2 * a]), psum = global_sum(comm, sums_[2 * a + 1]);
+      out[points_[a]] = ws > 0.0 ? psum / ws : std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+
+  void sample_gauges(const ParticleSet<D>& ps, MPI_Comm comm, std::vector<double>& out) {
+    const auto x = ps.x;
+    const auto kind = ps.kind;
+    const auto def = gauges_def_;
+    const int K = int(gauges_.size());
+    auto near_any = KOKKOS_LAMBDA(const int i) {
+      if (kind(i) != kind_id(Kind::Fluid)) return false;
+      for (int a = 0; a < K; ++a) {
+        double r2 = 0.0;
+        for (int k = 0; k < D - 1; ++k) r2 += (x(i, k) - def(a, k)) * (x(i, k) - def(a, k));
+        if (r2 < def(a, D) * def(a, D)) return true;
+      }
+      return false;
+    };
+    int count = 0;
+    Kokkos::parallel_reduce(
+        "mpsflow::Probe::count_near_lines", RangePolicy(0, ps.num_owned),
+        KOKKOS_LAMBDA(const int i, int& acc) { acc += near_any(i) ? 1 : 0; }, count);
+    View<int*> list = near_.get(size_t(count));
+    Kokkos::parallel_scan(
+        "mpsflow::Probe::near_lines", RangePolicy(0, ps.num_owned), KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
+          if (!near_any(i)) return;
+          if (final) list(acc) = i;
+          ++acc;
+        },
+        count);
+    auto hlist = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list);
+    auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), x);
+    for (int a = 0; a < K; ++a) {
+      const ProbeDefinition& probe = probes_[gauges_[a]];
+      const double re = probe.radius;
+      local_.clear();
+      for (int q = 0; q < count; ++q) {  // the particles near this line, in index order as sample_water_height's
+        const int i = hlist(q);
+        double r2 = 0.0;
+        for (int k = 0; k < D - 1; ++k) r2 += (hx(i, k) - probe.position[k]) * (hx(i, k) - probe.position[k]);
+        if (!(r2 < re * re)) continue;
+        local_.push_back(r2);
+        local_.push_back(hx(i, D - 1));
+      }
+      out[gauges_[a]] = water_height_of_line<D>(local_, probe, comm);
+    }
+  }
+
+  std::vector<ProbeDefinition> probes_;
+  std::vector<int> points_, gauges_;  ///< the probes' indices of each type
+  View<double**> points_def_, gauges_def_;
+  Scratch<int*> near_{"mpsflow::Probe::near_lines"};
+  std::vector<double> sums_, local_;
+};
 
 }  // namespace mpsflow

@@ -97,7 +97,7 @@ long long truncate_log(const fs::path& file, long long rows) {
 template <int D>
 RunOutput<D>::RunOutput(fs::path dir, std::vector<ProbeDefinition> probes, MPI_Comm mpi, bool root,
                         const RunState* resume)
-    : dir_(std::move(dir)), probes_(std::move(probes)), mpi_(mpi), root_(root) {
+    : dir_(std::move(dir)), probes_(std::move(probes)), mpi_(mpi), root_(root), sampler_(probes_) {
   std::string problem;
   if (root_) {
     std::error_code ec;
@@ -254,8 +254,8 @@ void RunOutput<D>::write_snapshot(const ParticleSet<D>& ps, double t, long long 
 template <int D>
 void RunOutput<D>::sample_probes(const ParticleSet<D>& ps, double t) {
   probe_time_.push_back(t);
-  for (size_t k = 0; k < probes_.size(); ++k)
-    probe_values_[k].push_back(sample_probe<D>(ps, probes_[k], mpi_, &probe_scratch_));
+  const std::vector<double> values = sampler_.sample(ps, mpi_);
+  for (size_t k = 0; k < probes_.size(); ++k) probe_values_[k].push_back(values[k]);
   if (!root_) return;
   write_probe_row(probe_time_.size() - 1);
   probe_csv_.flush();

@@ -95,7 +95,7 @@ class RunOutput {
   std::ofstream step_log_, probe_csv_, energy_log_;
   std::vector<double> probe_time_;
   std::vector<std::vector<double>> probe_values_;
-  Scratch<int*> probe_scratch_{"mpsflow::Probe::near_line"};  ///< the water-height gauges' near-line lists
+  ProbeSampler<D> sampler_;  ///< every probe of a step in at most three passes
   std::vector<double> snapshot_times_;
   std::vector<size_t> snapshot_particles_;
   int snapshot_count_ = 0;
