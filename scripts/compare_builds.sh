@@ -2,7 +2,8 @@
 # The step of two builds on the same case, alternating, REPEAT runs each per thread count: the median over
 # steps 2-STEPS of each run (the whole step and its components), then the median over runs, and the ratio
 # NEW / OLD. Default case: SPHERIC Test 2 at d0 = 0.02 m (176,646 particles), CMPS-HS-HL with collisions, the
-# case's PPE tolerance; THREADS (default "2") lists the thread counts, e.g. THREADS="2 1".
+# case's PPE tolerance; THREADS (default "2") lists the thread counts, e.g. THREADS="2 1". CASE_SCHEME=1 runs the
+# case's own scheme instead (CMPS-HS-HL + collisions + CMPS's term in the PPE, input/dambreak/spheric-test2.xml).
 #   bash scripts/compare_builds.sh OLD_MPSFLOW NEW_MPSFLOW [REPEAT] [STEPS]
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
@@ -12,8 +13,10 @@ for r in $(seq "$REPEAT"); do
   for t in $THREADS; do
     for which in old new; do
       bin=$OLD; [ "$which" = new ] && bin=$NEW
+      scheme=(--scheme input/schemes/cmps-hs-hl.xml --set Scheme/Collision/Enabled=true)
+      [ "${CASE_SCHEME:-0}" = 1 ] && scheme=()
       OMP_NUM_THREADS=$t OMP_PROC_BIND=spread OMP_PLACES=threads "$bin" input/dambreak/spheric-test2.xml \
-        --scheme input/schemes/cmps-hs-hl.xml --set Scheme/Collision/Enabled=true --set "Time/Maximum Steps=$STEPS" \
+        "${scheme[@]}" --set "Time/Maximum Steps=$STEPS" \
         --set "Output/Snapshot Interval=0" --set "Output/Directory=out/compare-builds/$which-t$t-$r" > /dev/null
     done
   done
