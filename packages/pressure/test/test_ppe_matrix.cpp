@@ -6,6 +6,7 @@
 /// shifts the solution by exactly c (A's rows sum to their Dirichlet coefficients), and scatter writes c there.
 /// Catches: asymmetric assembly, Dirichlet values lost from b or from the scattered pressure, Dirichlet neighbours lost from the diagonal, a singular PPE left in.
 #include <Teuchos_DefaultComm.hpp>
+#include <cstring>
 #include <map>
 #include <random>
 #include <sstream>
@@ -445,6 +446,20 @@ void offset_coupling(bool standard) {
     const OffsetCoupling<D> oc =
         standard ? ops.offset_coupling(ps, nl, true, role, B) : ops.offset_coupling(ps, nl, true);
     PressurePoisson<D>::add_offset_coupling(s1, ps, nl, oc, role);
+    {  // the run's form: the coupling added by the fill itself, to the bit the two-pass form's
+      PressureWorkspace ws;
+      PressureSystem s2 = PressurePoisson<D>::assemble(ps, nl, a, role, rhs, View<double*>(), 0, View<double*>(), &ws, &oc);
+      const HostCsr h1 = to_host(s1.A), h2 = to_host(s2.A);
+      auto b1 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s1.b);
+      auto b2 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s2.b);
+      bool same = h1.rp == h2.rp && h1.ci == h2.ci && h1.v.size() == h2.v.size() && b1.extent(0) == b2.extent(0);
+      for (size_t k = 0; same && k < h1.v.size(); ++k) same = std::memcmp(&h1.v[k], &h2.v[k], sizeof(double)) == 0;
+      for (size_t k = 0; same && k < b1.extent(0); ++k) same = std::memcmp(&b1(k), &b2(k), sizeof(double)) == 0;
+      int changed = 0;
+      for (size_t k = 0; k < h2.v.size(); ++k) changed += h2.v[k] != to_host(s0.A).v[k];
+      test::check(same && changed > 0, what + ": the coupling in the fill gives the matrix and b of the fill + "
+                                              "add_offset_coupling to the bit (" + std::to_string(changed) + " entries changed by it)");
+    }
     HostCsr A0 = to_host(s0.A), A1 = to_host(s1.A), dA = A1;
     for (size_t k = 0; k < dA.v.size(); ++k) dA.v[k] = A1.v[k] - A0.v[k];
     auto particle = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s0.particle_of_row);

@@ -210,12 +210,14 @@ class PressurePoisson {
   /// whose roles the caller has made their owners') are columns after the owned ones, in ghost order;
   /// `ghost_row_gid` gives each ghost's global row (its owner's `row_gid_offset` + local row) and the matrix
   /// carries every column's global id (`DeviceCsr::column_gids`). On one rank both are left out.
+  /// `coupling` (a gradient's pressure-proportional term, Operators::offset_coupling) adds what
+  /// add_offset_coupling would, in the same pass.
   static PressureSystem assemble(const ParticleSet<D>& ps, const NeighborList& nl, const LaplacianCoefficient& a_of,
                                  const View<int*>& role, const View<double*>& rhs,
                                  const View<double*>& ghost_row_gid = View<double*>(),
                                  GlobalOrdinal row_gid_offset = 0,
                                  const View<double*>& dirichlet_value = View<double*>(),
-                                 PressureWorkspace* ws = nullptr) {
+                                 PressureWorkspace* ws = nullptr, const OffsetCoupling<D>* coupling = nullptr) {
     PressureWorkspace local;
     PressureWorkspace& w = ws ? *ws : local;
     PressureSystem sys;
@@ -300,14 +302,42 @@ class PressurePoisson {
     auto b = sys.b;
     auto x0 = sys.x;
     const auto p = ps.p;
+    // A gradient's pressure-proportional term (CMPS's, or the standard one's beside the surface) enters the
+    // fill pair by pair, as add_offset_coupling would add it afterwards: the same sums, one pass over the pairs.
+    const bool coupled = coupling != nullptr;
+    const OffsetCoupling<D> oc = coupled ? *coupling : OffsetCoupling<D>{};
+    const auto x = ps.x;
+    const auto kind = ps.kind;
     Kokkos::parallel_for("mpsflow::PPE::fill", RangePolicy(0, num_rows), KOKKOS_LAMBDA(const int r) {
       const int i = particle_of(r);
       size_t pos = row_ptr(r);
       const size_t diag_pos = pos++;
-      double diag = 0.0, known = 0.0;
+      double diag = 0.0, known = 0.0, coupled_diag = 0.0, coupled_known = 0.0;
+      const bool couple = coupled && kind(i) == kind_id(Kind::Fluid);
       int touch = 0;
       for (int k = off(i); k < off(i + 1); ++k) {
         const int j = nb(k);
+        bool couples_entry = false;
+        double entry = 0.0;  // c_ij r_ij . (G_i - G_j), the term's part of an unknown neighbour's entry
+        if (couple) {
+          const bool solid = kind(j) != kind_id(Kind::Fluid);
+          const double c = oc.pair(dist(k), solid);
+          if (c != 0.0) {
+            const Vec<D> d = difference<D>(x, i, j);
+            double dgi = 0.0, dgj = 0.0;
+            for (int q = 0; q < D; ++q) {
+              dgi += d[q] * oc.g[q](i);
+              dgj += d[q] * oc.g[q](j);
+            }
+            coupled_diag += 2.0 * c * dgi;
+            if (!solid && role(j) == U) {
+              couples_entry = true;
+              entry = c * (dgi - dgj);
+            } else if (!solid && role(j) == B && has_value) {
+              coupled_known += 2.0 * c * dgj * dirichlet_value(j);
+            }
+          }
+        }
         if (role(j) == X) continue;
         const double a = a_of(dist(k));
         if (a <= 0.0) continue;
@@ -316,12 +346,15 @@ class PressurePoisson {
         if (has_value && role(j) == B) known += a * dirichlet_value(j);
         if (role(j) == U) {
           col(pos) = row_of(j);
-          val(pos) = -a;
+          double v = -a;
+          if (couples_entry) v += entry;
+          val(pos) = v;
           ++pos;
         }
       }
       col(diag_pos) = r;
       val(diag_pos) = diag;
+      if (couple) val(diag_pos) += coupled_diag;
       // Sort the row by column (insertion sort: rows hold a few dozen entries).
       for (size_t s = row_ptr(r) + 1; s < row_ptr(r + 1); ++s) {
         const LocalOrdinal c = col(s);
@@ -336,6 +369,7 @@ class PressurePoisson {
         val(t) = v;
       }
       b(r) = rhs(i) + known;
+      if (couple) b(r) += coupled_known;
       x0(r) = p(i);
       touches(r) = touch;
     });
@@ -472,6 +506,8 @@ class PressurePoisson {
   /// takes the symmetric part c_ij r_ij . (G_i - G_j) of the pair's two entries, so that CG still applies; a
   /// Dirichlet fluid j moves 2 c_ij r_ij . G_j p_j to the right-hand side. Every j with c_ij > 0 lies within
   /// the Laplacian's radius (Scheme checks Source re <= Laplacian re), so its column is in the row already.
+  /// The run adds the same terms in assemble()'s fill (its `coupling`), in one pass; this two-pass form is the
+  /// reference the tests hold that fill to, to the bit.
   static void add_offset_coupling(PressureSystem& sys, const ParticleSet<D>& ps, const NeighborList& nl,
                                   const OffsetCoupling<D>& oc, const View<int*>& role) {
     const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);

@@ -482,14 +482,19 @@ void Simulation<D>::Impl::advance(double dt) {
     if (nranks > 1)  // global rows: a ghost's from its owner (whose role the ghost carries)
       row_offset = PressurePoisson<D>::number_rows_across_ranks(
           ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, row_gid, &ppe_workspace);
-    PressureSystem s =
-        PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value, &ppe_workspace);
-    if (scheme.cmps_offset_in_ppe)  // what CMPS's term 2 p_i G_i does to the source, in the matrix
-      PressurePoisson<D>::add_offset_coupling(s, ps, nl, ops->offset_coupling(ps, nl, !scheme.walls_in_ppe), role);
-    if (scheme.standard_offset_in_ppe)  // the standard gradient's p_i G_i beside the surface, in the matrix
-      PressurePoisson<D>::add_offset_coupling(
-          s, ps, nl, ops->offset_coupling(ps, nl, !scheme.walls_in_ppe, role, role_id(PressureRole::Dirichlet)), role);
-    return s;
+    // What a gradient's pressure-proportional term does to the source, in the matrix (the fill adds it):
+    // CMPS's 2 p_i G_i, or the standard gradient's p_i G_i beside the surface (which needs the roles, so it is
+    // made again when a pinning changes them). The scheme allows one of the two.
+    OffsetCoupling<D> oc;
+    const OffsetCoupling<D>* coupling = nullptr;
+    if (scheme.cmps_offset_in_ppe && scheme.standard_offset_in_ppe)
+      throw std::logic_error("both CMPS Offset In PPE and Standard Offset In PPE");
+    if (scheme.cmps_offset_in_ppe) oc = ops->offset_coupling(ps, nl, !scheme.walls_in_ppe);
+    if (scheme.standard_offset_in_ppe)
+      oc = ops->offset_coupling(ps, nl, !scheme.walls_in_ppe, role, role_id(PressureRole::Dirichlet));
+    if (scheme.cmps_offset_in_ppe || scheme.standard_offset_in_ppe) coupling = &oc;
+    return PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs, row_gid, row_offset, surface_value, &ppe_workspace,
+                                        coupling);
   };
   PressureSystem sys = assemble();
   timers.charge(Component::Assembly);
