@@ -455,8 +455,9 @@ void offset_coupling(bool standard) {
       bool same = h1.rp == h2.rp && h1.ci == h2.ci && h1.v.size() == h2.v.size() && b1.extent(0) == b2.extent(0);
       for (size_t k = 0; same && k < h1.v.size(); ++k) same = std::memcmp(&h1.v[k], &h2.v[k], sizeof(double)) == 0;
       for (size_t k = 0; same && k < b1.extent(0); ++k) same = std::memcmp(&b1(k), &b2(k), sizeof(double)) == 0;
+      const HostCsr h0 = to_host(s0.A);
       int changed = 0;
-      for (size_t k = 0; k < h2.v.size(); ++k) changed += h2.v[k] != to_host(s0.A).v[k];
+      for (size_t k = 0; k < h2.v.size(); ++k) changed += h2.v[k] != h0.v[k];
       test::check(same && changed > 0, what + ": the coupling in the fill gives the matrix and b of the fill + "
                                               "add_offset_coupling to the bit (" + std::to_string(changed) + " entries changed by it)");
     }

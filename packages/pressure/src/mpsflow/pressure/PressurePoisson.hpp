@@ -528,9 +528,6 @@ class PressurePoisson {
       const int i = particle_of(r);
       if (kind(i) != kind_id(Kind::Fluid)) return;
       double diag = 0.0, known = 0.0;
-      // In cell order a list's unknown neighbours come in the order of their rows, so the column is most often
-      // the one after the last found: tried first, the row searched only when it is not.
-      size_t next = row_ptr(r);
       for (int q = off(i); q < off(i + 1); ++q) {
         const int j = nb(q);
         const Vec<D> d = difference<D>(x, i, j);
@@ -546,20 +543,12 @@ class PressurePoisson {
         if (solid) continue;
         if (role(j) == U) {
           const LocalOrdinal cj = row_of(j);
-          size_t lo = next;
-          while (lo < row_ptr(r + 1) && col(lo) < cj) ++lo;  // a few steps past the diagonal at most, in order
-          if (!(lo < row_ptr(r + 1) && col(lo) == cj)) {
-            lo = row_ptr(r);  // out of order: the row is sorted by column
-            size_t hi = row_ptr(r + 1);
-            while (lo < hi) {
-              const size_t mid = (lo + hi) / 2;
-              if (col(mid) < cj) lo = mid + 1; else hi = mid;
-            }
+          size_t lo = row_ptr(r), hi = row_ptr(r + 1);  // the row is sorted by column
+          while (lo < hi) {
+            const size_t mid = (lo + hi) / 2;
+            if (col(mid) < cj) lo = mid + 1; else hi = mid;
           }
-          if (lo < row_ptr(r + 1) && col(lo) == cj) {
-            val(lo) += c * (dgi - dgj);
-            next = lo + 1;
-          }
+          if (lo < row_ptr(r + 1) && col(lo) == cj) val(lo) += c * (dgi - dgj);
         } else if (role(j) == B && has_value) {
           known += 2.0 * c * dgj * value(j);
         }

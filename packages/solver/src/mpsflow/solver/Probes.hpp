@@ -126,10 +126,9 @@ double column_volume_height(const std::vector<double>& rh2, const std::vector<do
 template <int D>
 double water_height_of_line(const std::vector<double>& local, const ProbeDefinition& probe, MPI_Comm comm);
 
-/// `scratch`: the list of near-line particles is kept there from one call to the next (none: a new view).
+/// One gauge on its own (the run samples every probe at once, ProbeSampler; this is the reference it is held to).
 template <int D>
-double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& probe, MPI_Comm comm = MPI_COMM_SELF,
-                           Scratch<int*>* scratch = nullptr) {
+double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& probe, MPI_Comm comm = MPI_COMM_SELF) {
   const auto x = ps.x;
   const auto kind = ps.kind;
   const double re = probe.radius;
@@ -146,8 +145,7 @@ double sample_water_height(const ParticleSet<D>& ps, const ProbeDefinition& prob
   Kokkos::parallel_reduce(
       "mpsflow::Probe::count_near_line", RangePolicy(0, ps.num_owned),
       KOKKOS_LAMBDA(const int i, int& acc) { acc += near(i) ? 1 : 0; }, count);
-  View<int*> flag = scratch ? scratch->get(size_t(count))  // the scan writes each
-                            : uninitialized_view<int*>("mpsflow::Probe::near_line", count);
+  View<int*> flag = uninitialized_view<int*>("mpsflow::Probe::near_line", count);  // the scan writes each
   Kokkos::parallel_scan(
       "mpsflow::Probe::near_line", RangePolicy(0, ps.num_owned),
       KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
@@ -193,9 +191,8 @@ double water_height_of_line(const std::vector<double>& local, const ProbeDefinit
 
 /// Collective when comm has several ranks.
 template <int D>
-double sample_probe(const ParticleSet<D>& ps, const ProbeDefinition& probe, MPI_Comm comm = MPI_COMM_SELF,
-                    Scratch<int*>* scratch = nullptr) {
-  return probe.type == ProbeDefinition::Type::WaterHeight ? sample_water_height<D>(ps, probe, comm, scratch)
+double sample_probe(const ParticleSet<D>& ps, const ProbeDefinition& probe, MPI_Comm comm = MPI_COMM_SELF) {
+  return probe.type == ProbeDefinition::Type::WaterHeight ? sample_water_height<D>(ps, probe, comm)
                                                           : sample_pressure<D>(ps, probe, comm);
 }
 
