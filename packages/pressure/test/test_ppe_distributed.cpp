@@ -3,9 +3,11 @@
 /// Jacobi across the ranks, against the same tank assembled and solved on one rank:
 ///  - every owned row holds the same entries (column particle, value) as the one-rank row of that particle;
 ///  - the solution agrees to 1e-10 relative at a tight tolerance (1e-13).
+///  - CG's product (CrsOperator, which imports the ghost columns itself) is Tpetra's apply to a few ulps.
 /// Catches: a ghost unknown numbered with the wrong global row, a ghost's role not its owner's, a row missing
 /// a neighbour across a rank boundary, a column map out of step with the rows.
 #include "TestSupport.hpp"
+#include "CrsOperatorCheck.hpp"
 
 #include <Teuchos_DefaultComm.hpp>
 #include <Teuchos_DefaultSerialComm.hpp>
@@ -192,6 +194,8 @@ void run(LaplacianModel lap, bool closed) {
   test::check_all_ranks(same_rows && worst < 1e-14 && rows_all == sys1.num_unknowns,
             what + "every owned row equals the one-rank row of its particle (" + std::to_string(rows_all) +
                 " rows over all ranks, largest difference " + test::str(worst) + " of the diagonal)");
+
+  test::check_crs_operator(comm, sys.A, what);
 
   Teuchos::ParameterList l = tight_cg();
   LinearSolver solver(comm, l);

@@ -4,6 +4,7 @@
 /// LinearSolver returns the pressure that makes A p = b.
 /// With Dirichlet values (the hydrostatic free-surface rule), a constant value c on every Dirichlet particle
 /// shifts the solution by exactly c (A's rows sum to their Dirichlet coefficients), and scatter writes c there.
+/// CG's product (CrsOperator) is Tpetra's apply to a few ulps of each row's scale (CrsOperatorCheck.hpp).
 /// Catches: asymmetric assembly, Dirichlet values lost from b or from the scattered pressure, Dirichlet neighbours lost from the diagonal, a singular PPE left in.
 #include <Teuchos_DefaultComm.hpp>
 #include <cstring>
@@ -12,6 +13,7 @@
 #include <sstream>
 #include <vector>
 
+#include "CrsOperatorCheck.hpp"
 #include "TestSupport.hpp"
 #include "mpsflow/pressure/LinearSolver.hpp"
 #include "mpsflow/pressure/PressurePoisson.hpp"
@@ -544,6 +546,16 @@ void offset_coupling(bool standard) {
   }
 }
 
+/// CG's product with the PPE matrix (CrsOperator) against Tpetra's apply, on the tanks' matrices.
+template <int D>
+void crs_operator(bool closed) {
+  const std::string what = std::to_string(D) + "D " + (closed ? "closed" : "open") + " tank, HL: ";
+  ClassifiedScene<D> scene(small_tank<D>(closed), false, LaplacianModel::HL);
+  View<double*> rhs("rhs", scene.ps.size());
+  PressureSystem sys = PressurePoisson<D>::assemble(scene.ps, scene.nl, scene.ops.laplacian_coefficient(), scene.role, rhs);
+  test::check_crs_operator(Teuchos::DefaultComm<int>::getComm(), sys.A, what);
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   for (bool walls : {true, false})
@@ -563,5 +575,9 @@ int main(int argc, char** argv) {
   }
   fragmented_clusters<2>(0.72);
   fragmented_clusters<3>(0.9);
+  for (bool closed : {false, true}) {
+    crs_operator<2>(closed);
+    crs_operator<3>(closed);
+  }
   return session.result();
 }

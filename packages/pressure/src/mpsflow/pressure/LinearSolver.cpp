@@ -1,5 +1,7 @@
 #include "mpsflow/pressure/LinearSolver.hpp"
 
+#include "mpsflow/pressure/CrsOperator.hpp"
+
 #include <BelosLinearProblem.hpp>
 #include <BelosSolverFactory.hpp>
 #include <BelosSolverFactory_Tpetra.hpp>
@@ -50,10 +52,6 @@ bool is_local_factorization(const std::string& name) {
 const char* const kMueLu = "MueLu";
 }  // namespace
 
-namespace {
-/// The fill-complete Tpetra matrix over a device CSR (its views, not a copy). One rank: rows and columns are
-/// 0..n-1. Several: rows are contiguous global ids in rank order (the assembly's offsets), columns the rows then
-/// the ghost unknowns; the constructor builds the Import that brings ghost values in for every apply.
 RCP<CrsMatrix> tpetra_matrix(const RCP<const Teuchos::Comm<int>>& comm, const DeviceCsr& A) {
   const LocalOrdinal n = A.num_rows();
   using local_matrix = CrsMatrix::local_matrix_device_type;
@@ -74,6 +72,8 @@ RCP<CrsMatrix> tpetra_matrix(const RCP<const Teuchos::Comm<int>>& comm, const De
                    A.col_ind);
   return rcp(new CrsMatrix(lcl, map, col_map, map, map));
 }
+
+namespace {
 
 /// Runs the solver on its problem; a Belos exception (e.g. CG breakdown on an indefinite preconditioned
 /// operator) becomes `message` and an unconverged return.
@@ -139,6 +139,7 @@ class RemappedPreconditioner : public Operator {
   View<double*> inv_diag_;
   mutable RCP<MultiVector> x_old_, y_old_;
 };
+
 }  // namespace
 
 LinearSolver::~LinearSolver() = default;
@@ -329,7 +330,9 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
   res.matrix_seconds = timer.seconds();
 
   timer.reset();
-  auto problem = rcp(new Belos::LinearProblem<Scalar, MultiVector, Operator>(matrix, X, B));
+  // CG multiplies by CrsOperator (four partial sums a row: the product's latency, CrsOperator.hpp); the
+  // preconditioner is built on the Tpetra matrix itself.
+  auto problem = rcp(new Belos::LinearProblem<Scalar, MultiVector, Operator>(rcp(new CrsOperator(matrix)), X, B));
   // Preconditioner Reuse: the kept preconditioner serves while it has served fewer than K solves, none of
   // which failed or needed more than the growth factor times the fewest iterations it has given.
   const bool can_keep = wants_row_ids() && row_ids.extent(0) == size_t(n);
