@@ -182,15 +182,20 @@ mpsflow_case_test(NAME still_water_2d_surface_zero LABELS verification TIMEOUT 6
 # equals the pressure's work (measured to 0.4-0.9 % of the largest cumulative work; asserted 2 %), and from about
 # 0.65 s the work of the pair scalar's asymmetric part, -(p_i + pmin_i) sum r/r^2 w, is the only positive term
 # (measured at 0.95 s on 2 threads: +0.49 J/m against E - E(0) = +0.02 J/m; the antisymmetric part -0.46).
-# With CMPS (its pair scalar p_i + p_j) the rest is zero to round-off and the energy only falls (measured -1.2 J/m
-# in 3 s, closure 0.3 %): the budget's split is right only if Operators::antisymmetric_gradient is CMPS's form.
+# With CMPS (its pair scalar p_i + p_j) the rest is zero to round-off and the energy only falls (measured -0.60 /
+# -0.58 J/m in 3 s on 2 / 1 threads, closure 0.45 %): the budget's split is right only if
+# Operators::antisymmetric_gradient is CMPS's form. That run has CMPS's term in the PPE: without it this tank's
+# survival at rest is the rounding's luck (with CG's product in four partial sums, CrsOperator, a particle leaves
+# at 0.79 s on 2 threads and the run blows up at 0.60 s on 1; the build before held 3 s on both, -1.2 J/m, closure
+# 0.3 %), and a particle that leaves takes its energy out of the budget. (The standard gradient's blow-up times
+# above are of that build.)
 mpsflow_case_test(NAME energy_budget_2d_standard_gradient LABELS verification TIMEOUT 300
   ARGS ${tank2} --scheme ${schemes}/mps-hs-hl.xml --set Scene/Gravity/Type=constant "--set" "Time/End Time=0.95"
        "--set" "Output/Snapshot Interval=0" "--set" "Output/Energy Budget=true"
   CHECK "scripts/energy_budget.py out/energy_budget_2d_standard_gradient --max-closure 0.02 --expect-injection")
 mpsflow_case_test(NAME energy_budget_2d_cmps LABELS verification TIMEOUT 300
   ARGS ${tank2} --scheme ${schemes}/cmps-hs-hl.xml --set Scene/Gravity/Type=constant "--set" "Time/End Time=3"
-       "--set" "Output/Snapshot Interval=0" "--set" "Output/Energy Budget=true"
+       "--set" "Scheme/CMPS Offset In PPE=true" "--set" "Output/Snapshot Interval=0" "--set" "Output/Energy Budget=true"
   CHECK "scripts/energy_budget.py out/energy_budget_2d_cmps --max-closure 0.02 --expect-no-rest")
 
 # A lifted gate (Scene/Gate) on the 2D slice of SPHERIC Test 2, d0 = 0.02 m, 1.5 m/s, to 0.3 s: the gate's
