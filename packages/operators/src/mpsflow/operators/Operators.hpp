@@ -647,6 +647,18 @@ class Operators {
   void pair_gradient(const ParticleSet<D>& ps, const View<double*>& p, const NeighborList& nl, KindMask mask,
                      KindMask targets, View<double* [D]> grad, GradientModel gradient_model, const View<double*>& pmin,
                      double floor, bool clip, double offset_scale, bool correct) const {
+    // Two instances: without GC the moment's nine sums are not in the loop, so its three sums stay in registers
+    // (with them all in one loop they spilled to the stack and each addition waited on a store).
+    if (correct)
+      pair_gradient_kernel<true>(ps, p, nl, mask, targets, grad, gradient_model, pmin, floor, clip, offset_scale);
+    else
+      pair_gradient_kernel<false>(ps, p, nl, mask, targets, grad, gradient_model, pmin, floor, clip, offset_scale);
+  }
+
+  template <bool correct>
+  void pair_gradient_kernel(const ParticleSet<D>& ps, const View<double*>& p, const NeighborList& nl, KindMask mask,
+                            KindMask targets, View<double* [D]> grad, GradientModel gradient_model,
+                            const View<double*>& pmin, double floor, bool clip, double offset_scale) const {
     const auto kind = ps.kind;
     const auto x = ps.x;
     const auto off = nl.offsets;
@@ -685,12 +697,13 @@ class Operators {
         else
           dp = p(j) - pmin(i);
         for (int k = 0; k < D; ++k) g[k] += dp * r[k] / r2 * w;
-        if (correct)
+        if constexpr (correct)
           for (int k = 0; k < D; ++k)
             for (int l = 0; l < D; ++l) moment[k][l] += scale * r[k] * r[l] / r2 * w;
       }
       for (int k = 0; k < D; ++k) g[k] *= scale;
-      if (correct && (!surface_only || nd(i) < surface_n)) apply_inverse_moment<D>(moment, g, max_condition);
+      if constexpr (correct)
+        if (!surface_only || nd(i) < surface_n) apply_inverse_moment<D>(moment, g, max_condition);
       for (int k = 0; k < D; ++k) grad(i, k) = g[k];
     });
   }
