@@ -376,19 +376,24 @@ set_tests_properties(muelu_dam_break PROPERTIES LABELS verification ENVIRONMENT 
 # 1e-4 of CG + Jacobi's (both to 1e-8), 90 % of the solves reused (measured 95 %: 5 builds in 100 steps); the
 # coarse dam break (the case's scheme) through its impact with every solve converged and most reused; 1 and 2 ranks
 # the same to the tolerance (the ids map rows on each rank; a particle that changed rank gets Jacobi).
-add_test(NAME muelu_reuse_tank COMMAND mpsflow ${tank3} "--set" "Time/End Time=0.1" "--set" "Output/Snapshot Interval=0"
-         --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu.xml "--set" "Linear Solver/Preconditioner Reuse=20"
-         --set Output/Directory=out/muelu_reuse_tank WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(muelu_reuse_tank PROPERTIES FIXTURES_SETUP muelu_reuse_tank LABELS verification
-                     ENVIRONMENT "${MPSFLOW_TEST_ENV}" TIMEOUT 300)
-add_test(NAME muelu_reuse_tank_same COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/compare_runs.py
-         out/chebyshev_bound_tank_cg-jacobi out/muelu_reuse_tank --steps 100 --probe-tol 1e-4
-         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(muelu_reuse_tank_same PROPERTIES FIXTURES_REQUIRED "chebyshev_bound_tank_cg-jacobi;muelu_reuse_tank"
-                     LABELS verification)
-add_test(NAME muelu_reuse_tank_reused COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_reuse.py
-         out/muelu_reuse_tank --min-share 0.9 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(muelu_reuse_tank_reused PROPERTIES FIXTURES_REQUIRED muelu_reuse_tank LABELS verification)
+# The 3D tank to 0.1 s with a kept preconditioner (SOLVER and its extra arguments): NAME runs it, NAME_same holds its
+# probe A over 100 steps within 1e-4 of CG + Jacobi's, NAME_reused asserts that at least 90 % of its solves reused one.
+function(muelu_reuse_tank_tests name solver)
+  add_test(NAME ${name} COMMAND mpsflow ${tank3} "--set" "Time/End Time=0.1" "--set" "Output/Snapshot Interval=0"
+           --solver ${solver} ${ARGN} --set Output/Directory=out/${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(${name} PROPERTIES FIXTURES_SETUP ${name} LABELS verification
+                       ENVIRONMENT "${MPSFLOW_TEST_ENV}" TIMEOUT 300)
+  add_test(NAME ${name}_same COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/compare_runs.py
+           out/chebyshev_bound_tank_cg-jacobi out/${name} --steps 100 --probe-tol 1e-4
+           WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(${name}_same PROPERTIES FIXTURES_REQUIRED "chebyshev_bound_tank_cg-jacobi;${name}"
+                       LABELS verification)
+  add_test(NAME ${name}_reused COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_reuse.py
+           out/${name} --min-share 0.9 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(${name}_reused PROPERTIES FIXTURES_REQUIRED ${name} LABELS verification)
+endfunction()
+muelu_reuse_tank_tests(muelu_reuse_tank ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu.xml
+                       "--set" "Linear Solver/Preconditioner Reuse=20")
 mpsflow_case_test(NAME muelu_reuse_dam_break LABELS verification TIMEOUT 600
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
        "--set" "Time/End Time=0.5"
@@ -398,20 +403,8 @@ mpsflow_case_test(NAME muelu_reuse_dam_break LABELS verification TIMEOUT 600
 # The reuse preset (input/solvers/cg-muelu-reuse.xml: a hierarchy kept up to 100 solves, one Jacobi sweep by 0.8):
 # the tank's probe A as CG + Jacobi's (both to 1e-8) with most solves reused, and the coarse dam break through its
 # impact at the preset's own tolerance, every solve converged.
-add_test(NAME muelu_reuse_preset_tank COMMAND mpsflow ${tank3} "--set" "Time/End Time=0.1" "--set" "Output/Snapshot Interval=0"
-         --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu-reuse.xml
-         "--set" "Linear Solver/Solver Parameters/Convergence Tolerance=1e-8"
-         --set Output/Directory=out/muelu_reuse_preset_tank WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(muelu_reuse_preset_tank PROPERTIES FIXTURES_SETUP muelu_reuse_preset_tank LABELS verification
-                     ENVIRONMENT "${MPSFLOW_TEST_ENV}" TIMEOUT 300)
-add_test(NAME muelu_reuse_preset_tank_same COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/compare_runs.py
-         out/chebyshev_bound_tank_cg-jacobi out/muelu_reuse_preset_tank --steps 100 --probe-tol 1e-4
-         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(muelu_reuse_preset_tank_same PROPERTIES
-                     FIXTURES_REQUIRED "chebyshev_bound_tank_cg-jacobi;muelu_reuse_preset_tank" LABELS verification)
-add_test(NAME muelu_reuse_preset_tank_reused COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_reuse.py
-         out/muelu_reuse_preset_tank --min-share 0.9 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(muelu_reuse_preset_tank_reused PROPERTIES FIXTURES_REQUIRED muelu_reuse_preset_tank LABELS verification)
+muelu_reuse_tank_tests(muelu_reuse_preset_tank ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu-reuse.xml
+                       "--set" "Linear Solver/Solver Parameters/Convergence Tolerance=1e-8")
 mpsflow_case_test(NAME muelu_reuse_preset_dam_break LABELS verification TIMEOUT 600
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
        "--set" "Time/End Time=0.5" "--set" "Output/Snapshot Interval=0"
