@@ -185,11 +185,24 @@ class NeighborSearch {
     list.neighbors = recycle_ ? neighbors_.get(total)
                               : uninitialized_view<int*>("mpsflow::NeighborList::neighbors", total);
     auto neighbors = list.neighbors;
+    View<double*> dist = !distances ? View<double*>()
+                         : recycle_ ? distances_.get(total)
+                                    : uninitialized_view<double*>("mpsflow::NeighborList::distance", total);
     if (padded && widest <= width) {
+      // The copy out of the buffer also fills the distances (fill_distances' expression, so its bits): one
+      // pass over the list instead of two.
       Kokkos::parallel_for("mpsflow::NeighborList::compact", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
         const size_t base = size_t(i) * size_t(width);
-        for (int a = offsets(i), k = 0; a < offsets(i + 1); ++a, ++k) neighbors(a) = pad(base + k);
+        for (int a = offsets(i), k = 0; a < offsets(i + 1); ++a, ++k) {
+          const int j = pad(base + k);
+          neighbors(a) = j;
+          if (distances) {
+            const Vec<D> r = difference<D>(x, i, j);
+            dist(a) = Kokkos::Experimental::sqrt(dot(r, r));
+          }
+        }
       });
+      if (distances) list.distance = dist;
     } else {
       ++second_passes_;
       Kokkos::parallel_for("mpsflow::NeighborList::fill", BalancedPolicy(0, n), KOKKOS_LAMBDA(const int i) {
@@ -201,11 +214,9 @@ class NeighborSearch {
           pos += within;
         });
       });
+      if (distances) fill_distances(ps, list, dist);
     }
     row_width_ = widest + widest / 4 + 4;  // the next build's buffer: this one's widest row with a margin
-    if (distances)
-      fill_distances(ps, list, recycle_ ? distances_.get(total)
-                                        : uninitialized_view<double*>("mpsflow::NeighborList::distance", total));
     return list;
   }
 
@@ -260,10 +271,13 @@ class NeighborSearch {
         hi[k] = ci[k] + cells_per_radius < grid.dims[k] ? ci[k] + cells_per_radius : grid.dims[k] - 1;
         c[k] = lo[k];
       }
+      // Row by row along x (one run of cells each), stopping at the first fluid cell: a solid beside the
+      // fluid is decided in a few cells, and only an idle one reads all (2 reach + 1)^D.
       int a = 0;
-      while (true) {
-        a = a || fluid_in_cell(grid.linear(c));
-        int k = 0;
+      while (!a) {
+        const long long first = grid.linear(c);
+        for (int s = 0; s <= hi[0] - lo[0]; ++s) a |= fluid_in_cell(first + s);
+        int k = 1;
         while (k < D && ++c[k] > hi[k]) { c[k] = lo[k]; ++k; }
         if (k == D) break;
       }
