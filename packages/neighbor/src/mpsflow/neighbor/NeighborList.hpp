@@ -117,9 +117,14 @@ class NeighborSearch {
     // branch: most candidates are not neighbours, and a branch on each mispredicts often.
     constexpr int reach = cells_per_radius;
     auto for_each_candidate = [=] KOKKOS_FUNCTION(int i, auto&& f) {
+      // i's position and the radius in registers: the callers' stores (int) could otherwise, as far as the
+      // compiler knows, change the closure's copies, which it then reloads at every candidate
+      const double r2 = r2max;
+      double xi[D];
       int lo[D], hi[D], c[D];
       for (int k = 0; k < D; ++k) {
-        const int ci = grid.axis_cell(x(i, k), k);
+        xi[k] = x(i, k);
+        const int ci = grid.axis_cell(xi[k], k);
         lo[k] = ci - reach > 0 ? ci - reach : 0;
         hi[k] = ci + reach < grid.dims[k] ? ci + reach : grid.dims[k] - 1;
         c[k] = lo[k];
@@ -131,12 +136,12 @@ class NeighborSearch {
         for (int s = cell_start(first); s < end; ++s) {
           const int j = sorted(s);
           if (j == i) continue;
-          double r2 = 0.0;
+          double d2 = 0.0;
           for (int k = 0; k < D; ++k) {
-            const double d = x(j, k) - x(i, k);
-            r2 += d * d;
+            const double d = x(j, k) - xi[k];
+            d2 += d * d;
           }
-          f(j, r2 < r2max);
+          f(j, d2 < r2);
         }
         int k = 1;
         while (k < D && ++c[k] > hi[k]) { c[k] = lo[k]; ++k; }
@@ -163,11 +168,19 @@ class NeighborSearch {
         const bool idle_unless_fluid = skip_idle_solids && kind(i) != kind_id(Kind::Fluid);
         int fluid = 0;
         const size_t base = padded ? size_t(i) * size_t(width) : 0;
-        for_each_candidate(i, [&](int j, bool within) {
-          if (padded && count < width) pad(base + count) = j;  // a candidate written, kept only if within
-          count += within;
-          if (idle_unless_fluid) fluid += within && kind(j) == kind_id(Kind::Fluid);
-        });
+        // a candidate written, kept only if within; the loop in two forms, so that neither tests the kind
+        // of particle i at every candidate
+        if (idle_unless_fluid)
+          for_each_candidate(i, [&](int j, bool within) {
+            if (padded && count < width) pad(base + count) = j;
+            count += within;
+            fluid += within && kind(j) == kind_id(Kind::Fluid);
+          });
+        else
+          for_each_candidate(i, [&](int j, bool within) {
+            if (padded && count < width) pad(base + count) = j;
+            count += within;
+          });
         if (idle_unless_fluid && fluid == 0) count = 0;
       }
       offsets(i) = count;
