@@ -65,6 +65,19 @@ bool matches_brute_force(const ParticleSet<D>& ps, const NeighborList& nl, doubl
   return true;
 }
 
+/// The same list to the bit: offsets, neighbours and distances.
+bool same_lists(const NeighborList& a, const NeighborList& b) {
+  auto equal = [](const auto& u, const auto& v) {
+    if (u.extent(0) != v.extent(0)) return false;
+    auto hu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), u);
+    auto hv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v);
+    for (size_t k = 0; k < hu.extent(0); ++k)
+      if (hu(k) != hv(k)) return false;
+    return true;
+  };
+  return equal(a.offsets, b.offsets) && equal(a.neighbors, b.neighbors) && equal(a.distance, b.distance);
+}
+
 template <int D>
 void run(bool lattice, int n_side) {
   const std::string what = std::to_string(D) + "D " + (lattice ? "lattice" : "random") + " set";
@@ -94,6 +107,20 @@ void run(bool lattice, int n_side) {
   nl = search.build(ps, radius);
   test::check(matches_brute_force<D>(ps, nl, radius, &pairs_sorted) && pairs_sorted == pairs,
               what + ": after sorting the list still equals brute force");
+  // The search straight after a sort, from the sort's cells: build()'s very list; at another radius (whose
+  // grid the sort did not make) it must take build()'s path, and still equal brute force.
+  search.sort_by_cell(ps, radius);
+  const NeighborList after_sort = search.build_after_sort(ps, radius);
+  NeighborSearch<D> fresh;
+  test::check(same_lists(after_sort, fresh.build(ps, radius)),
+              what + ": build_after_sort gives build()'s list to the bit (offsets, neighbours, distances)");
+  search.sort_by_cell(ps, radius);
+  long long pairs_wide = 0;
+  const NeighborList wide = search.build_after_sort(ps, 2 * radius);
+  const bool wide_right = matches_brute_force<D>(ps, wide, 2 * radius, &pairs_wide);  // before the message reads it
+  test::check(wide_right && pairs_wide > pairs_sorted,
+              what + ": build_after_sort at a radius the sort did not use equals brute force (" +
+                  std::to_string(pairs_wide) + " pairs)");
   // Locality: after sorting, the mean |i - j| over neighbour pairs should drop (random sets start shuffled).
   if (!lattice) {
     auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.offsets);

@@ -85,6 +85,9 @@ class NeighborSearch {
     bucket(n, perm);
     permute_into_spares(ps, perm);
     compute_cells(ps);
+    sorted_size_ = n;
+    sorted_radius_ = radius;
+    sorted_x_ = ps.x.data();
   }
 
   /// Build the CSR list of neighbours within radius. Particles need not be sorted, but are much faster
@@ -94,11 +97,38 @@ class NeighborSearch {
   /// idle solid is out of every fluid's reach).
   /// With `distances` (the default), the list carries each pair's distance (NeighborList::distance).
   NeighborList build(const ParticleSet<D>& ps, double radius, bool skip_idle_solids = false, bool distances = true) {
+    sorted_x_ = nullptr;
     const Index n = ps.size();
     make_grid(ps, radius);
     compute_cells(ps);
     View<int*> sorted = sorted_.get(n);  // bucket fills every slot
     bucket(n, sorted);  // sorted(k): particle in slot k; cells contiguous via cell_start_
+    return search(ps, radius, sorted, skip_idle_solids, distances);
+  }
+
+  /// build() for a set that sort_by_cell has just ordered at the same radius, its particles unmoved since and
+  /// none added (the caller's word: a run's step on one rank sorts and searches at the same positions). The
+  /// sort's grid, cells and cell starts serve the search, and every slot holds its own particle (the bucket
+  /// is stable, so on the sorted set it gives exactly that): build()'s list, without its second grid, cells
+  /// and bucket. A set of another size, or whose positions are not the buffer the sort left, takes build().
+  NeighborList build_after_sort(const ParticleSet<D>& ps, double radius, bool skip_idle_solids = false,
+                                bool distances = true) {
+    const Index n = ps.size();
+    if (sorted_x_ == nullptr || sorted_x_ != ps.x.data() || n != sorted_size_ || radius != sorted_radius_)
+      return build(ps, radius, skip_idle_solids, distances);
+    sorted_x_ = nullptr;  // one search per sort
+    View<int*> sorted = sorted_.get(n);
+    Kokkos::parallel_for("mpsflow::NeighborSearch::slots_in_order", RangePolicy(0, n),
+                         KOKKOS_LAMBDA(const int k) { sorted(k) = k; });
+    return search(ps, radius, sorted, skip_idle_solids, distances);
+  }
+
+ private:
+  /// The lists from the cells (cell_, cell_start_, grid_) and slots (`sorted`) of the particles' current
+  /// positions.
+  NeighborList search(const ParticleSet<D>& ps, double radius, const View<int*>& sorted, bool skip_idle_solids,
+                      bool distances) {
+    const Index n = ps.size();
     const View<int*> active = active_particles(ps, skip_idle_solids);
 
     NeighborList list;
@@ -233,6 +263,8 @@ class NeighborSearch {
     return list;
   }
 
+
+ public:
   const CellGrid<D>& grid() const { return grid_; }
   /// Builds that needed the second pass over the candidates (the first, and any with a row wider than the
   /// padded buffer).
@@ -325,6 +357,10 @@ class NeighborSearch {
   View<long long*> cell_;       // cell of each particle
   View<int*> cell_start_;       // first slot of each cell, size num_cells + 1
   bool recycle_ = false;
+  // the set the last sort_by_cell left (build_after_sort): its size, radius and position buffer
+  Index sorted_size_ = -1;
+  double sorted_radius_ = 0.0;
+  const double* sorted_x_ = nullptr;
   Scratch<long long*> cell_buffer_{"mpsflow::NeighborSearch::cell"};
   Scratch<int*> cell_start_buffer_{"mpsflow::NeighborSearch::cell_start"};
   Scratch<int*> bucket_fill_{"mpsflow::NeighborSearch::bucket_fill"};

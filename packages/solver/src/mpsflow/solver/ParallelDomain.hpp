@@ -57,7 +57,9 @@ class ParallelDomain {
   /// the busiest rank's weighted count exceeds Parallel/Repartition Imbalance times the mean, the owned
   /// particles are reordered by cell (when `reorder`), then every rank takes ghost copies of the particles
   /// within `radius` of its box: exactly the particles an owned particle can reach at these positions.
-  void distribute(ParticleSet<D>& ps, NeighborSearch<D>& search, double radius, bool reorder) {
+  /// Returns whether the set is then as the sort left it (reordered, one rank: no ghosts appended), so that
+  /// the search may use the sort's cells (NeighborSearch::build_after_sort).
+  bool distribute(ParticleSet<D>& ps, NeighborSearch<D>& search, double radius, bool reorder) {
     if (dec_) {
       migrated_ += dec_->migrate(ps);
       if (dec_->imbalance(ps) > repartition_imbalance_) {
@@ -67,6 +69,7 @@ class ParallelDomain {
     }
     if (reorder) search.sort_by_cell(ps, radius);
     if (dec_) dec_->build_ghosts(ps, radius);
+    return reorder && !dec_;
   }
 
   /// The ghosts' values of one per-particle field from their owners.

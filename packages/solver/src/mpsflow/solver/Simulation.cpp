@@ -165,11 +165,13 @@ struct Simulation<D>::Impl {
   void setup(RCP<const Teuchos::Comm<int>> comm);
   /// Migration, repartition, reordering and ghosts within `halo` at the current positions
   /// (ParallelDomain::distribute).
-  void distribute(bool reorder, double halo) {
-    domain->distribute(ps, search, halo, reorder);
+  /// Returns ParallelDomain::distribute's answer: whether the set is as the sort left it.
+  bool distribute(bool reorder, double halo) {
+    const bool as_sorted = domain->distribute(ps, search, halo, reorder);
     const Index n = ps.size();
     if (grad.extent(0) != size_t(n)) grad = View<double* [D]>("mpsflow::Simulation::grad", n);
     if (rhs.extent(0) != size_t(n)) rhs = View<double*>("mpsflow::Simulation::rhs", n);
+    return as_sorted;
   }
   /// The neighbour lists at the current positions, with the particles distributed for them. Without a skin:
   /// distribute (reordering when `reorder`) and search. With one: while no particle anywhere has moved skin/2
@@ -312,10 +314,12 @@ template <int D>
 NeighborList Simulation<D>::Impl::neighbor_lists(bool reorder, PhaseRegions* phase) {
   if (phase) phase->enter("mpsflow::step::distribute");
   if (!verlet) {
-    distribute(reorder, scheme.max_radius());
+    const bool as_sorted = distribute(reorder, scheme.max_radius());
     if (phase) phase->enter("mpsflow::step::neighbor_search");
     ++summary.list_builds;
-    NeighborList nl = search.build(ps, scheme.max_radius(), skip_idle_solids);
+    // straight after the sort, at the same positions: its cells serve the search
+    NeighborList nl = as_sorted ? search.build_after_sort(ps, scheme.max_radius(), skip_idle_solids)
+                                : search.build(ps, scheme.max_radius(), skip_idle_solids);
     summary.list_second_passes = search.second_passes();
     return nl;
   }
