@@ -408,6 +408,7 @@ class PressurePoisson {
     const auto row_of = sys.row_of_particle;
     const auto touches = sys.touches_dirichlet;
     View<int*> label = w.label.get(columns);
+    const bool has_ghost_columns = columns > m;
     Kokkos::parallel_for("mpsflow::PPE::system_cluster_init", RangePolicy(0, columns),
                          KOKKOS_LAMBDA(const int c) { label(c) = c; });
     // Labels only decrease and always name a member of the component, so the sweeps end at its lowest column.
@@ -425,19 +426,21 @@ class PressurePoisson {
             }
             const int jump = Kokkos::Impl::atomic_load(&label(lo));
             if (jump < lo) lo = jump;
-            // Owned columns pull their own lowest label (the couplings among rows are symmetric); a ghost
-            // column has no row here, so it is pushed to. A locked update only where the label falls.
+            // Owned columns pull their own lowest label (the couplings among rows are symmetric): only row
+            // r writes label(r), so a plain (relaxed atomic) store does, not a locked update. A ghost column
+            // has no row here, so the rows that couple to it push to it, a locked update where it falls.
             if (lo < Kokkos::Impl::atomic_load(&label(r))) {
-              Kokkos::atomic_fetch_min(&label(r), lo);
+              Kokkos::Impl::atomic_store(&label(r), lo);
               ++c;
             }
-            for (size_t k = row_ptr(r); k < row_ptr(r + 1); ++k) {
-              const int g = col(k);
-              if (g >= m && lo < Kokkos::Impl::atomic_load(&label(g))) {
-                Kokkos::atomic_fetch_min(&label(g), lo);
-                ++c;
+            if (has_ghost_columns)
+              for (size_t k = row_ptr(r); k < row_ptr(r + 1); ++k) {
+                const int g = col(k);
+                if (g >= m && lo < Kokkos::Impl::atomic_load(&label(g))) {
+                  Kokkos::atomic_fetch_min(&label(g), lo);
+                  ++c;
+                }
               }
-            }
           },
           changed);
     }
