@@ -305,6 +305,30 @@ void hs_source_analytical() {
   for (int i : inner) shear = std::max(shear, std::abs(b_shear(i)));
   std::cout << "  " << dim << " hs_source of a solenoidal shear: max |b| = " << shear << "\n";
   test::check(shear < 1e-9 * std::abs(b_exp(L.centre)), dim + " hs_source vanishes for a divergence-free field");
+
+  // With the PPE's roles (the step's call): the rows (role `unknown`) get the very sums above, the others 0.
+  const int unknown = 0, other = 1;
+  View<int*> role("role", n);
+  auto hrole = Kokkos::create_mirror_view(role);
+  for (int i = 0; i < n; ++i) hrole(i) = i % 3 == 0 ? other : unknown;
+  Kokkos::deep_copy(role, hrole);
+  View<double* [D]> u("u", n);
+  auto hu = Kokkos::create_mirror_view(u);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < D; ++k) hu(i, k) = e * hx(i, k);
+  Kokkos::deep_copy(u, hu);
+  View<double*> b_rows("b_rows", n);
+  Kokkos::deep_copy(b_rows, 1.0);  // the others must be written, not left
+  ops.hs_source(L.ps, u, nl, rho, dt, false, b_rows, role, unknown);
+  auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b_rows);
+  bool rows_same = true;
+  int rows = 0;
+  for (int i = 0; i < n; ++i) {
+    rows += hrole(i) == unknown;
+    rows_same = rows_same && (hrole(i) == unknown ? hb(i) == b_exp(i) : hb(i) == 0.0);
+  }
+  test::check(rows_same && rows > 0, dim + " hs_source with roles: the " + std::to_string(rows) +
+                                         " rows' sums to the bit, 0 at the other particles");
 }
 
 /// GC (Gradient Correction): on the irregular start's positions (half the particles moved by +-0.05 d0 in the

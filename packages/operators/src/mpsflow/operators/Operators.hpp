@@ -307,8 +307,10 @@ class Operators {
   /// from the PPE) uses the Laplacian's own pair coefficient instead, (rho/dt) a(r) (-r_ij . u_ij): the
   /// term the truncated Laplacian lacks for a pressure that balances the wall's push, so a fluid at rest
   /// under any uniform acceleration has the exact hydrostatic solution on a lattice (doc/theory.md).
+  /// With `role`, only the particles whose role is `unknown` (the PPE's rows: no other particle's b is read)
+  /// get their sum; the others get 0.
   void hs_source(const ParticleSet<D>& ps, const View<double* [D]>& u, const NeighborList& nl, double rho, double dt,
-                 bool solid_flux, View<double*> b) const {
+                 bool solid_flux, View<double*> b, const View<int*>& role = View<int*>(), int unknown = -1) const {
     // A fluid particle driven into the wall layer would get an unbounded source from a(r); pairs closer than
     // r_floor = 0.8 d0 (never the case on the initial lattice, where solids sit >= d0 away) use a(0.8 d0).
     const SourceCoefficient sc = source_coefficient(solid_flux);
@@ -321,9 +323,11 @@ class Operators {
     const double hs_scale = rho / (c_.n0_source * dt);
     const auto a_of = sc.wall;
     const auto dist = nl.distance;
+    const bool rows_only = role.extent(0) > 0;
     Kokkos::parallel_for("mpsflow::Operators::hs_source", RangePolicy(0, ps.size()), KOKKOS_LAMBDA(const int i) {
       double s = 0.0;
-      for (int q = off(i); q < off(i + 1); ++q) {
+      const int end = rows_only && role(i) != unknown ? off(i) : off(i + 1);
+      for (int q = off(i); q < end; ++q) {
         const int j = nb(q);
         const Vec<D> r = difference<D>(x, i, j);
         const double rr = dist(q);

@@ -451,7 +451,7 @@ void Simulation<D>::Impl::advance(double dt) {
   {
     const auto nd = ps.n;
     if (scheme.source == SourceModel::HS) {
-      ops->hs_source(ps, ps.u, nl, rho, dt, !scheme.walls_in_ppe, rhs);
+      ops->hs_source(ps, ps.u, nl, rho, dt, !scheme.walls_in_ppe, rhs, role, role_id(PressureRole::Unknown));
       if (scheme.ecs) ops->add_error_compensating_source(ps.n, rho, dt, rhs);
       if (scheme.density_relaxation > 0.0) {
         const double relax = scheme.density_relaxation * rho / (dt * dt);
