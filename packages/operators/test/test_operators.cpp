@@ -241,7 +241,9 @@ void hs_source_analytical() {
     for (int k = 0; k < D; ++k) in = in && std::abs(hx(i, k)) < 2.5 * d0;
     if (in) inner.push_back(i);
   }
-  auto source_of = [&](auto field) {
+  // b of a velocity field; with `role`, the step's call (only the rows, role 0, summed). b starts at 1 so that an
+  // entry hs_source leaves unwritten shows.
+  auto source_of = [&](auto field, const View<int*>& role = View<int*>()) {
     View<double* [D]> u("u", n);
     auto hu = Kokkos::create_mirror_view(u);
     for (int i = 0; i < n; ++i) {
@@ -252,13 +254,15 @@ void hs_source_analytical() {
     }
     Kokkos::deep_copy(u, hu);
     View<double*> b("b", n);
-    ops.hs_source(L.ps, u, nl, rho, dt, false, b);
+    Kokkos::deep_copy(b, 1.0);
+    ops.hs_source(L.ps, u, nl, rho, dt, false, b, role, 0);
     return Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b);
   };
   const double e = 0.3;
-  auto b_exp = source_of([&](const double* x, double* u) {
+  auto expansion = [&](const double* x, double* u) {
     for (int k = 0; k < D; ++k) u[k] = e * x[k];
-  });
+  };
+  auto b_exp = source_of(expansion);
   const double factor = b_exp(L.centre) / (-(rho / dt) * D * e);
   std::cout << "  " << dim << " hs_source, uniform expansion: b / (-(rho/dt) div u) = " << factor << "\n";
   test::check(factor > 0.9 && factor < 1.5, dim + " hs_source has the sign and size of -(rho/dt) div u");
@@ -312,15 +316,7 @@ void hs_source_analytical() {
   auto hrole = Kokkos::create_mirror_view(role);
   for (int i = 0; i < n; ++i) hrole(i) = i % 3 == 0 ? other : unknown;
   Kokkos::deep_copy(role, hrole);
-  View<double* [D]> u("u", n);
-  auto hu = Kokkos::create_mirror_view(u);
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < D; ++k) hu(i, k) = e * hx(i, k);
-  Kokkos::deep_copy(u, hu);
-  View<double*> b_rows("b_rows", n);
-  Kokkos::deep_copy(b_rows, 1.0);  // the others must be written, not left
-  ops.hs_source(L.ps, u, nl, rho, dt, false, b_rows, role, unknown);
-  auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b_rows);
+  const auto hb = source_of(expansion, role);
   bool rows_same = true;
   int rows = 0;
   for (int i = 0; i < n; ++i) {

@@ -263,7 +263,6 @@ class NeighborSearch {
     return list;
   }
 
-
  public:
   const CellGrid<D>& grid() const { return grid_; }
   /// Builds that needed the second pass over the candidates (the first, and any with a row wider than the
