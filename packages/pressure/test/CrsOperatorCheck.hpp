@@ -1,6 +1,7 @@
 #pragma once
 /// CrsOperator against Tpetra's own apply on one matrix (one rank or several): y = A x, y = alpha A x + beta y,
-/// beta = 0 over a y of NaNs (not read), and two vectors at once (Tpetra's apply itself, to the bit). Differences
+/// beta = 0 over a y of NaNs (not read), two vectors at once (Tpetra's apply itself, to the bit), and the
+/// closing residual check residual_squares against Tpetra's b - A x. Differences
 /// are measured against each row's scale sum_j |a_ij x_j| (the rounding of the four partial sums is a few ulps of
 /// it); a partial sum dropped, an entry counted twice or a ghost value not imported is O(1) of it.
 #include <Teuchos_Comm.hpp>
@@ -79,6 +80,31 @@ inline void check_crs_operator(const Teuchos::RCP<const Teuchos::Comm<int>>& com
   Teuchos::Array<double> n2(2);
   Y2.normInf(n2());
   check_all_ranks(n2[0] == 0.0 && n2[1] == 0.0, what + "two vectors at once: Tpetra's apply, to the bit");
+
+  // The closing residual check: against Tpetra's b - A x and its norms, for a b unrelated to x, and for
+  // b = A x + 1e-6 z (a converged solve's small residual, where a missing row or ghost would dominate it). The
+  // residual's norm may differ by the two products' rounding, each row within 8 eps of its |A| |x| (above), and
+  // by the update's: 24 eps ||(|A| |x|)||, plus 1e-12 of the norm.
+  const double rounding = 24 * eps * abs_row.getVector(0)->norm2();
+  auto check_residual = [&](const MultiVector& B, const double r_ref, const std::string& label) {
+    double rr = -1.0, bb = -1.0;
+    op.residual_squares(*x0, B, rr, bb);
+    const double bb_ref = std::pow(B.getVector(0)->norm2(), 2);
+    const double dr = std::abs(std::sqrt(rr) - r_ref), allowed = rounding + 1e-12 * r_ref;
+    const double dbb = std::abs(bb - bb_ref) / bb_ref;
+    check_all_ranks(dr <= allowed && dbb <= 1e-13,
+                    what + "residual_squares, " + label + ": ||b - A x|| " + str(std::sqrt(rr)) + " against " +
+                        str(r_ref) + " (off by " + str(dr) + ", rounding allows " + str(allowed) +
+                        "), ||b||^2 to " + str(dbb) + " (<= 1e-13)");
+  };
+  MultiVector R(map, 1);
+  matrix->apply(*x0, R);
+  R.update(1.0, Z, -1.0);
+  check_residual(Z, R.getVector(0)->norm2(), "b unrelated to x");
+  MultiVector B(map, 1);
+  matrix->apply(*x0, B);
+  B.update(1e-6, Z, 1.0);
+  check_residual(B, 1e-6 * Z.getVector(0)->norm2(), "b = A x + 1e-6 z");
 }
 
 }  // namespace mpsflow::test

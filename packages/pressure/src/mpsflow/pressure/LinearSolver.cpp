@@ -11,6 +11,7 @@
 #include <MueLu_CreateTpetraPreconditioner.hpp>
 #include <Teuchos_StandardParameterEntryValidators.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
@@ -332,7 +333,8 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
   timer.reset();
   // CG multiplies by CrsOperator (four partial sums a row: the product's latency, CrsOperator.hpp); the
   // preconditioner is built on the Tpetra matrix itself.
-  auto problem = rcp(new Belos::LinearProblem<Scalar, MultiVector, Operator>(rcp(new CrsOperator(matrix)), X, B));
+  const RCP<CrsOperator> product = rcp(new CrsOperator(matrix));
+  auto problem = rcp(new Belos::LinearProblem<Scalar, MultiVector, Operator>(product, X, B));
   // Preconditioner Reuse: the kept preconditioner serves while it has served fewer than K solves, none of
   // which failed or needed more than the growth factor times the fewest iterations it has given.
   const bool can_keep = wants_row_ids() && row_ids.extent(0) == size_t(n);
@@ -392,11 +394,9 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
     }
   }
 
-  Vector R(map, false);
-  matrix->apply(*X, R);
-  R.update(1.0, *B, -1.0);
-  const double bn = B->norm2();
-  res.relative_residual = bn > 0.0 ? R.norm2() / bn : R.norm2();
+  double rr = 0.0, bb = 0.0;
+  product->residual_squares(*X, *B, rr, bb);
+  res.relative_residual = bb > 0.0 ? std::sqrt(rr / bb) : std::sqrt(rr);
   Kokkos::deep_copy(x, Kokkos::subview(X->getLocalViewDevice(Tpetra::Access::ReadOnly), Kokkos::ALL(), 0));
   return res;
 }
