@@ -5,8 +5,10 @@
 /// With Dirichlet values (the hydrostatic free-surface rule), a constant value c on every Dirichlet particle
 /// shifts the solution by exactly c (A's rows sum to their Dirichlet coefficients), and scatter writes c there.
 /// CG's product (CrsOperator) is Tpetra's apply to a few ulps of each row's scale (CrsOperatorCheck.hpp).
+/// The system's cluster search against a serial flood on a percolating 48^3 lattice with ghost columns.
 /// Catches: asymmetric assembly, Dirichlet values lost from b or from the scattered pressure, Dirichlet neighbours lost from the diagonal, a singular PPE left in.
 #include <Teuchos_DefaultComm.hpp>
+#include <algorithm>
 #include <cstring>
 #include <map>
 #include <random>
@@ -556,6 +558,87 @@ void crs_operator(bool closed) {
   test::check_crs_operator(Teuchos::DefaultComm<int>::getComm(), sys.A, what);
 }
 
+/// The system's cluster search (label_csr_clusters, a union-find over the couplings) against a serial search
+/// on a graph large enough for the threads to race: a 48^3 lattice, each of its 6-neighbour bonds kept with
+/// probability 0.3 (just above 3D bond percolation's 0.249: one large component and thousands of small ones),
+/// numbered at random (long trees), its last 4 % of columns ghosts (no row: their couplings only in the rows').
+/// Every column's label must be its component's lowest column, in each of 20 runs.
+void lattice_clusters() {
+  const int L = 48, N = L * L * L, m = N - N / 25;
+  std::mt19937 rng(7);
+  std::vector<int> number(N);
+  for (int v = 0; v < N; ++v) number[v] = v;
+  std::shuffle(number.begin(), number.end(), rng);
+  std::bernoulli_distribution keep(0.3);
+  std::vector<std::vector<int>> adj(N);
+  auto at = [&](int x, int y, int z) { return number[(z * L + y) * L + x]; };
+  for (int z = 0; z < L; ++z)
+    for (int y = 0; y < L; ++y)
+      for (int x = 0; x < L; ++x)
+        for (int d = 0; d < 3; ++d) {
+          const int x2 = x + (d == 0), y2 = y + (d == 1), z2 = z + (d == 2);
+          if (x2 == L || y2 == L || z2 == L || !keep(rng)) continue;
+          const int a = at(x, y, z), b = at(x2, y2, z2);
+          if (a >= m && b >= m) continue;  // two ghosts: no row holds their coupling
+          adj[a].push_back(b);
+          adj[b].push_back(a);
+        }
+  // reference: the lowest column of each component, by a serial flood
+  std::vector<int> ref(N, -1);
+  for (int s = 0; s < N; ++s) {
+    if (ref[s] >= 0) continue;
+    std::vector<int> stack{s};
+    ref[s] = s;
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      for (int u : adj[v])
+        if (ref[u] < 0) {
+          ref[u] = s;
+          stack.push_back(u);
+        }
+    }
+  }
+  std::map<int, int> sizes;
+  for (int v = 0; v < N; ++v) ++sizes[ref[v]];
+  int largest = 0;
+  for (const auto& [root, size] : sizes) largest = std::max(largest, size);
+  // the CSR: m rows, each with its diagonal and its couplings, sorted by column
+  DeviceCsr A;
+  A.row_ptr = View<size_t*>("row_ptr", m + 1);
+  auto hp = Kokkos::create_mirror_view(A.row_ptr);
+  std::vector<int> cols;
+  hp(0) = 0;
+  for (int r = 0; r < m; ++r) {
+    std::vector<int> row = adj[r];
+    row.push_back(r);
+    std::sort(row.begin(), row.end());
+    cols.insert(cols.end(), row.begin(), row.end());
+    hp(r + 1) = cols.size();
+  }
+  A.col_ind = View<int*>("col_ind", cols.size());
+  auto hc = Kokkos::create_mirror_view(A.col_ind);
+  for (size_t k = 0; k < cols.size(); ++k) hc(k) = cols[k];
+  Kokkos::deep_copy(A.row_ptr, hp);
+  Kokkos::deep_copy(A.col_ind, hc);
+  View<int*> label("label", N);
+  int wrong_runs = 0, wrong_first = 0;
+  for (int run = 0; run < 20; ++run) {
+    PressurePoisson<3>::label_csr_clusters(A, m, N, label);
+    auto hl = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), label);
+    int wrong = 0;
+    for (int v = 0; v < N; ++v) wrong += hl(v) != ref[v];
+    if (wrong > 0 && wrong_runs++ == 0) wrong_first = wrong;
+  }
+  test::check(sizes.size() > 1000 && largest > N / 10,
+              "48^3 lattice at bond probability 0.3: " + std::to_string(sizes.size()) + " components, the largest " +
+                  std::to_string(largest) + " columns (several, one large)");
+  test::check(wrong_runs == 0, "the union-find labels every column with its component's lowest column in 20 of 20 runs on " +
+                                   std::to_string(Kokkos::DefaultExecutionSpace().concurrency()) + " threads (" +
+                                   std::to_string(wrong_runs) + " runs wrong, the first at " +
+                                   std::to_string(wrong_first) + " columns)");
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   for (bool walls : {true, false})
@@ -579,5 +662,6 @@ int main(int argc, char** argv) {
     crs_operator<2>(closed);
     crs_operator<3>(closed);
   }
+  lattice_clusters();
   return session.result();
 }

@@ -35,8 +35,8 @@ struct PressureSystem {
   int num_dirichlet = 0;
   int pinned_clusters = 0;       ///< clusters with no Dirichlet particle, each pinned at one particle
   int cluster_rounds = 0;        ///< rounds of the cluster search's cross-rank merge (1 on one rank)
-  int cluster_sweeps = 0;        ///< label-propagation sweeps of the cluster search (this rank's; the labels do
-                                 ///< not depend on the thread schedule, the number of sweeps may)
+  int cluster_sweeps = 0;        ///< passes over the entries of the system's cluster search (this rank's; its
+                                 ///< union-find takes one)
   View<double*> dirichlet_value;  ///< per particle, p of a Dirichlet particle; empty: every Dirichlet p is 0
 };
 
@@ -379,13 +379,69 @@ class PressurePoisson {
     return sys;
   }
 
+  /// The connected components of a symmetric CSR's couplings by column: label(c) := the lowest column of c's
+  /// component, for the m rows' columns and the columns beyond them that only rows couple to (ghosts; columns
+  /// = all of them). Union-find over the columns, each link from a larger root to a smaller one, so that each
+  /// component's root is its lowest column whatever the thread schedule. A row starts linked to its first
+  /// column (the lowest, the row being sorted) where that is lower; then every coupling to a lower row's
+  /// column (the couplings among rows are symmetric: each once) and to every column beyond the rows (from this
+  /// side only) unites the two trees; a last pass takes each column to its root. One pass over the entries.
+  static void label_csr_clusters(const DeviceCsr& A, const int m, const int columns, const View<int*>& label) {
+    const auto row_ptr = A.row_ptr;
+    const auto col = A.col_ind;
+    Kokkos::parallel_for("mpsflow::PPE::system_cluster_init", RangePolicy(0, columns), KOKKOS_LAMBDA(const int c) {
+      const bool row = c < m && row_ptr(c) < row_ptr(c + 1);
+      const int first = row ? col(row_ptr(c)) : c;
+      label(c) = first < c ? first : c;
+    });
+    Kokkos::parallel_for("mpsflow::PPE::system_cluster_unite", RangePolicy(0, m), KOKKOS_LAMBDA(const int r) {
+      for (size_t k = row_ptr(r); k < row_ptr(r + 1); ++k) {
+        const int c = col(k);
+        if (c < r || c >= m) unite_clusters(label, r, c);
+      }
+    });
+    Kokkos::parallel_for("mpsflow::PPE::system_cluster_roots", RangePolicy(0, columns),
+                         KOKKOS_LAMBDA(const int c) { label(c) = cluster_root(label, c); });
+  }
+
+  /// The root of column c's tree in the cluster search's union-find (label(c) = c at a root, else a lower
+  /// column of the same tree), halving the path on the way: each entry passed is pointed at its grandparent.
+  /// Entries only ever point lower and inside their tree, so a stale read costs a step, never a wrong root.
+  KOKKOS_INLINE_FUNCTION static int cluster_root(const View<int*>& label, int c) {
+    int parent = Kokkos::Impl::atomic_load(&label(c));
+    while (parent != c) {
+      const int grand = Kokkos::Impl::atomic_load(&label(parent));
+      if (grand != parent) Kokkos::Impl::atomic_store(&label(c), grand);  // c is not a root: no link races it
+      c = parent;
+      parent = grand;
+    }
+    return c;
+  }
+
+  /// Unites the trees of columns a and b: the larger root is linked to the smaller one by a compare-and-swap,
+  /// which fails only where another thread linked that root first; then from where it was linked.
+  KOKKOS_INLINE_FUNCTION static void unite_clusters(const View<int*>& label, const int a, const int b) {
+    int ra = cluster_root(label, a), rb = cluster_root(label, b);
+    while (ra != rb) {
+      if (ra > rb) {
+        const int t = ra;
+        ra = rb;
+        rb = t;
+      }
+      const int seen = Kokkos::atomic_compare_exchange(&label(rb), rb, ra);
+      if (seen == rb) return;
+      rb = cluster_root(label, seen);
+      ra = cluster_root(label, ra);
+    }
+  }
+
   /// The isolated-cluster search on an assembled system (what the run uses; pin_isolated_clusters is the
   /// pair-by-pair reference the tests hold it to): the clusters of unknowns are the connected components of
   /// the matrix's off-diagonal couplings, so the search reads the system's column indices and the rows'
-  /// touches_dirichlet flags, and computes no distance. Labels are local columns (rows, then ghost unknowns):
-  /// every row pulls the lowest label among its columns (and its label's label, pointer jumping) and pushes it
-  /// to them, so a ghost column, which has no row here, is labelled too; the result is the lowest column of
-  /// each component whatever the thread schedule. On several ranks the components' lowest global id and any
+  /// touches_dirichlet flags, and computes no distance. Labels are local columns (rows, then ghost unknowns),
+  /// found by a union-find over the couplings in one pass over the entries (cluster_root, unite_clusters), so a
+  /// ghost column, which has no row here, is labelled too; the result is the lowest column of each component
+  /// whatever the thread schedule. On several ranks the components' lowest global id and any
   /// touch are then merged through the ghosts: each owned particle lends its component's pair of values to its ghost copies
   /// (`refresh`, collective), each component takes the lowest id and any touch among its ghosts' values, and
   /// rounds repeat until no rank changes anything (one per rank boundary a cluster crosses, plus one; a coupling of two
@@ -402,49 +458,12 @@ class PressurePoisson {
     const Index n = ps.size(), owned = ps.num_owned;
     const int m = sys.num_unknowns;
     const int columns = int(sys.particle_of_row.extent(0));
-    const auto row_ptr = sys.A.row_ptr;
-    const auto col = sys.A.col_ind;
     const auto particle_of = sys.particle_of_row;
     const auto row_of = sys.row_of_particle;
     const auto touches = sys.touches_dirichlet;
     View<int*> label = w.label.get(columns);
-    const bool has_ghost_columns = columns > m;
-    Kokkos::parallel_for("mpsflow::PPE::system_cluster_init", RangePolicy(0, columns),
-                         KOKKOS_LAMBDA(const int c) { label(c) = c; });
-    // Labels only decrease and always name a member of the component, so the sweeps end at its lowest column.
-    int sweeps = 0;
-    for (int changed = 1; changed > 0;) {
-      ++sweeps;
-      changed = 0;
-      Kokkos::parallel_reduce(
-          "mpsflow::PPE::system_cluster_sweep", RangePolicy(0, m),
-          KOKKOS_LAMBDA(const int r, int& c) {
-            int lo = Kokkos::Impl::atomic_load(&label(r));
-            for (size_t k = row_ptr(r); k < row_ptr(r + 1); ++k) {
-              const int lk = Kokkos::Impl::atomic_load(&label(col(k)));
-              if (lk < lo) lo = lk;
-            }
-            const int jump = Kokkos::Impl::atomic_load(&label(lo));
-            if (jump < lo) lo = jump;
-            // Owned columns pull their own lowest label (the couplings among rows are symmetric): only row
-            // r writes label(r), so a plain (relaxed atomic) store does, not a locked update. A ghost column
-            // has no row here, so the rows that couple to it push to it, a locked update where it falls.
-            if (lo < Kokkos::Impl::atomic_load(&label(r))) {
-              Kokkos::Impl::atomic_store(&label(r), lo);
-              ++c;
-            }
-            if (has_ghost_columns)
-              for (size_t k = row_ptr(r); k < row_ptr(r + 1); ++k) {
-                const int g = col(k);
-                if (g >= m && lo < Kokkos::Impl::atomic_load(&label(g))) {
-                  Kokkos::atomic_fetch_min(&label(g), lo);
-                  ++c;
-                }
-              }
-          },
-          changed);
-    }
-    if (sweeps_out) *sweeps_out = sweeps;
+    label_csr_clusters(sys.A, m, columns, label);
+    if (sweeps_out) *sweeps_out = 1;  // one pass over the entries
     const double none = 1e300;
     View<double*> cl = w.lowest_id.filled(columns, none);  // per component, at its lowest column
     View<double*> ct = w.touch.filled(columns, 0.0);
