@@ -5,9 +5,11 @@
 /// KokkosKernels' host SpMV (Tpetra's CrsMatrix::apply) sums each row's products one after the other: one
 /// chain of dependent additions a row, whose latency, not the matrix's bytes, sets its speed on this machine.
 /// CrsOperator sums each row in four interleaved partial sums (entries e = 0, 1, 2, 3 mod 4 of the row, then
-/// (s0 + s1) + (s2 + s3)): the same products, another rounding of their sum (a relative 1e-16 per row), four
-/// independent chains. Measured in the step (doc/performance.md, "CG's product with the PPE matrix"). The
-/// preconditioner keeps Tpetra's apply; the solve's closing residual check is residual_squares, one pass.
+/// (s0 + s2) + (s1 + s3), plus the row's last entries in a fifth sum): the same products, another rounding of
+/// their sum (a relative 1e-16 per row), four independent chains, which the compiler keeps as vector lanes
+/// (row_products, by chunks of rows; with AVX2 where the CPU has it, the same arithmetic to the bit). Measured
+/// in the step (doc/performance.md, "CG's product with the PPE matrix"). The preconditioner keeps Tpetra's
+/// apply; the solve's closing residual check is residual_squares, one pass.
 #include <Teuchos_Comm.hpp>
 #include <Teuchos_CommHelpers.hpp>
 #include <Teuchos_RCP.hpp>
@@ -45,9 +47,12 @@ class CrsOperator : public Operator {
     const auto x = Kokkos::subview(on_columns(X).getLocalViewDevice(Tpetra::Access::ReadOnly), Kokkos::ALL(), 0);
     const auto y = Kokkos::subview(Y.getLocalViewDevice(Tpetra::Access::ReadWrite), Kokkos::ALL(), 0);
     const Rows rows{row_ptr_, col_, values_};
-    Kokkos::parallel_for("mpsflow::CrsOperator::apply", RangePolicy(0, rows.count()), KOKKOS_LAMBDA(const int r) {
-      const double sum = rows.product(r, x);
-      y(r) = beta == 0.0 ? alpha * sum : beta * y(r) + alpha * sum;  // beta = 0: y not read
+    Kokkos::parallel_for("mpsflow::CrsOperator::apply", RangePolicy(0, rows.chunks()), KOKKOS_LAMBDA(const int k) {
+      double sum[Rows::chunk];
+      const int begin = k * Rows::chunk, end = rows.chunk_end(k);
+      rows.products(begin, end, x.data(), sum);
+      for (int r = begin; r < end; ++r)
+        y(r) = beta == 0.0 ? alpha * sum[r - begin] : beta * y(r) + alpha * sum[r - begin];  // beta = 0: y not read
     });
   }
 
@@ -57,7 +62,7 @@ class CrsOperator : public Operator {
     const auto x = Kokkos::subview(on_columns(X).getLocalViewDevice(Tpetra::Access::ReadOnly), Kokkos::ALL(), 0);
     const auto b = Kokkos::subview(B.getLocalViewDevice(Tpetra::Access::ReadOnly), Kokkos::ALL(), 0);
     double local[2] = {0.0, 0.0};
-    Kokkos::parallel_reduce("mpsflow::CrsOperator::residual_squares", RangePolicy(0, Rows{row_ptr_, col_, values_}.count()),
+    Kokkos::parallel_reduce("mpsflow::CrsOperator::residual_squares", RangePolicy(0, Rows{row_ptr_, col_, values_}.chunks()),
                             ResidualSquares<decltype(x), decltype(b)>{{row_ptr_, col_, values_}, x, b}, local);
     double global[2] = {local[0], local[1]};
     Teuchos::reduceAll(*matrix_->getComm(), Teuchos::REDUCE_SUM, 2, local, global);
@@ -70,27 +75,51 @@ class CrsOperator : public Operator {
   using Columns = CrsMatrix::local_matrix_device_type::index_type;
   using Values = CrsMatrix::local_matrix_device_type::values_type;
 
-  /// The local rows, and one row's product with x in four interleaved partial sums.
+  /// The local rows, and their products with x by chunks of rows.
   struct Rows {
+    static constexpr int chunk = 64;
     RowPtr row_ptr;
     Columns col;
     Values val;
     int count() const { return row_ptr.extent(0) > 1 ? int(row_ptr.extent(0)) - 1 : 0; }
-    template <class X>
-    KOKKOS_INLINE_FUNCTION double product(const int r, const X& x) const {
-      double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-      size_t e = row_ptr(r);
-      const size_t end = row_ptr(r + 1);
-      for (; e + 4 <= end; e += 4) {
-        s0 += val(e) * x(col(e));
-        s1 += val(e + 1) * x(col(e + 1));
-        s2 += val(e + 2) * x(col(e + 2));
-        s3 += val(e + 3) * x(col(e + 3));
-      }
-      for (; e < end; ++e) s0 += val(e) * x(col(e));
-      return (s0 + s1) + (s2 + s3);
+    int chunks() const { return (count() + chunk - 1) / chunk; }
+    KOKKOS_INLINE_FUNCTION int chunk_end(const int k) const {
+      const int n = int(row_ptr.extent(0)) - 1, end = (k + 1) * chunk;
+      return end < n ? end : n;
+    }
+    KOKKOS_INLINE_FUNCTION void products(const int begin, const int end, const double* x, double* out) const {
+      row_products(row_ptr.data(), col.data(), val.data(), x, begin, end, out);
     }
   };
+
+  /// out[r - begin] = (A x)_r for the rows [begin, end): each row in four partial sums of every fourth entry,
+  /// summed in pairs ((s0 + s2) + (s1 + s3)), the last entries in a fifth. A function of its own on raw
+  /// pointers, not inlined into the kernel: there GCC keeps the four sums in vector registers (two pairs with
+  /// SSE2, one register of four in the AVX2 clone: the same multiplies and adds, lane by lane, so both give
+  /// the same bits; AVX2 has no fused multiply-add), which it does not do inside the Kokkos functor (measured,
+  /// doc/performance.md, "CG's product with the PPE matrix").
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+  __attribute__((noinline, target_clones("avx2", "default")))
+#elif defined(__GNUC__)
+  __attribute__((noinline))
+#endif
+  KOKKOS_FUNCTION static void row_products(const size_t* __restrict row_ptr, const int* __restrict c,
+                                           const double* __restrict v, const double* __restrict x, const int begin,
+                                           const int end, double* __restrict out) {
+    for (int r = begin; r < end; ++r) {
+      double s[4] = {0.0, 0.0, 0.0, 0.0};
+      size_t e = row_ptr[r];
+      const size_t last = row_ptr[r + 1];
+      for (; e + 4 <= last; e += 4)
+        for (int j = 0; j < 4; ++j) s[j] += v[e + j] * x[c[e + j]];
+      double tail = 0.0;
+      for (; e < last; ++e) tail += v[e] * x[c[e]];
+      // (s0 + s2) + (s1 + s3) as a loop over halves: written as one expression, GCC 12 keeps the sums scalar
+      for (int half = 2; half >= 1; half /= 2)
+        for (int j = 0; j < half; ++j) s[j] += s[j + half];
+      out[r - begin] = s[0] + tail;
+    }
+  }
 
   /// The two sums of residual_squares as one array reduction.
   template <class X, class B>
@@ -100,10 +129,15 @@ class CrsOperator : public Operator {
     X x;
     B b;
     unsigned value_count = 2;
-    KOKKOS_INLINE_FUNCTION void operator()(const int r, value_type sums) const {
-      const double res = b(r) - rows.product(r, x);
-      sums[0] += res * res;
-      sums[1] += b(r) * b(r);
+    KOKKOS_INLINE_FUNCTION void operator()(const int k, value_type sums) const {
+      double ax[Rows::chunk];
+      const int begin = k * Rows::chunk, end = rows.chunk_end(k);
+      rows.products(begin, end, x.data(), ax);
+      for (int r = begin; r < end; ++r) {
+        const double res = b(r) - ax[r - begin];
+        sums[0] += res * res;
+        sums[1] += b(r) * b(r);
+      }
     }
     KOKKOS_INLINE_FUNCTION void init(value_type sums) const { sums[0] = sums[1] = 0.0; }
     KOKKOS_INLINE_FUNCTION void join(volatile value_type a, const volatile value_type c) const {
