@@ -46,7 +46,7 @@ class CrsOperator : public Operator {
     }
     const auto x = Kokkos::subview(on_columns(X).getLocalViewDevice(Tpetra::Access::ReadOnly), Kokkos::ALL(), 0);
     const auto y = Kokkos::subview(Y.getLocalViewDevice(Tpetra::Access::ReadWrite), Kokkos::ALL(), 0);
-    const Rows rows{row_ptr_, col_, values_};
+    const Rows rows = local_rows();
     Kokkos::parallel_for("mpsflow::CrsOperator::apply", RangePolicy(0, rows.chunks()), KOKKOS_LAMBDA(const int k) {
       double sum[Rows::chunk];
       const int begin = k * Rows::chunk, end = rows.chunk_end(k);
@@ -61,10 +61,10 @@ class CrsOperator : public Operator {
   void residual_squares(const MultiVector& X, const MultiVector& B, double& rr, double& bb) const {
     const auto x = Kokkos::subview(on_columns(X).getLocalViewDevice(Tpetra::Access::ReadOnly), Kokkos::ALL(), 0);
     const auto b = Kokkos::subview(B.getLocalViewDevice(Tpetra::Access::ReadOnly), Kokkos::ALL(), 0);
-    double local[2] = {0.0, 0.0};
-    Kokkos::parallel_reduce("mpsflow::CrsOperator::residual_squares", RangePolicy(0, Rows{row_ptr_, col_, values_}.chunks()),
-                            ResidualSquares<decltype(x), decltype(b)>{{row_ptr_, col_, values_}, x, b}, local);
-    double global[2] = {local[0], local[1]};
+    const Rows rows = local_rows();
+    double local[2] = {0.0, 0.0}, global[2];
+    Kokkos::parallel_reduce("mpsflow::CrsOperator::residual_squares", RangePolicy(0, rows.chunks()),
+                            ResidualSquares<decltype(x), decltype(b)>{rows, x, b}, local);
     Teuchos::reduceAll(*matrix_->getComm(), Teuchos::REDUCE_SUM, 2, local, global);
     rr = global[0];
     bb = global[1];
@@ -81,11 +81,11 @@ class CrsOperator : public Operator {
     RowPtr row_ptr;
     Columns col;
     Values val;
-    int count() const { return row_ptr.extent(0) > 1 ? int(row_ptr.extent(0)) - 1 : 0; }
+    KOKKOS_INLINE_FUNCTION int count() const { return row_ptr.extent(0) > 1 ? int(row_ptr.extent(0)) - 1 : 0; }
     int chunks() const { return (count() + chunk - 1) / chunk; }
     KOKKOS_INLINE_FUNCTION int chunk_end(const int k) const {
-      const int n = int(row_ptr.extent(0)) - 1, end = (k + 1) * chunk;
-      return end < n ? end : n;
+      const int end = (k + 1) * chunk;
+      return end < count() ? end : count();
     }
     KOKKOS_INLINE_FUNCTION void products(const int begin, const int end, const double* x, double* out) const {
       row_products(row_ptr.data(), col.data(), val.data(), x, begin, end, out);
@@ -145,6 +145,8 @@ class CrsOperator : public Operator {
       a[1] += c[1];
     }
   };
+
+  Rows local_rows() const { return Rows{row_ptr_, col_, values_}; }
 
   /// X itself on one rank; on several, X on the column map (the rows, then the ghosts) through the Import.
   const MultiVector& on_columns(const MultiVector& X) const {
