@@ -184,6 +184,17 @@ void runaway() {
   auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
   x(0, D - 1) = 1.0e7;  // far above
   x(1, 0) = -3.0e6;     // far to one side
+  // Two pairs beyond the bounded grid, each pair's particles 0.05 apart: in the edge cells, which reach out
+  // to infinity (a search that took the edge cells' faces for their bounds would lose both pairs).
+  for (int k = 0; k < D; ++k) {
+    x(2, k) = x(3, k) = 0.3;
+    x(4, k) = x(5, k) = 0.3;
+  }
+  x(2, D - 1) = 0.1 * n_side + 2.0;
+  x(3, D - 1) = x(2, D - 1) + 0.05;  // apart across the cell rows
+  x(4, 0) = -1.5;
+  x(5, 0) = -1.5;
+  x(5, D - 1) += 0.05;  // beyond the grid along x, apart across the rows
   Kokkos::deep_copy(ps.x, x);
   const double radius = 0.21;
   const std::string what = std::to_string(D) + "D runaway particles";
@@ -205,6 +216,11 @@ void runaway() {
   const NeighborList nl = search.build(ps, radius);
   long long pairs = 0;
   const bool same = matches_brute_force<D>(ps, nl, radius, &pairs);
+  auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.offsets);
+  auto nb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.neighbors);
+  auto has = [&](int i, int j) { return std::find(&nb(off(i)), &nb(0) + off(i + 1), j) != &nb(0) + off(i + 1); };
+  test::check(has(2, 3) && has(3, 2) && has(4, 5) && has(5, 4),
+              what + ": the pairs beyond the grid, in its edge cells, find each other");
   test::check(same && pairs > 0 && search.grid().num_cells < 100000,
               what + ": bounded grid of " + std::to_string(search.grid().num_cells) +
                   " cells, lists equal brute force (" + std::to_string(pairs) + " pairs)");
@@ -354,6 +370,40 @@ void one_pass() {
                   std::to_string(second) + ", " + std::to_string(third) + " (crowded), " + std::to_string(fourth));
 }
 
+/// The search visits, of each row of cells along x, only the cells within the radius across the other axes
+/// (CellGrid::gap): points on the cells' faces, a rounding's width to either side of them, and pairs at the
+/// radius to the last bit must still give brute force's lists. The lattice's spacing is the cell's side
+/// (radius / 2), so its points sit on the faces and its pairs (2, 0, 0) apart lie at the radius; each
+/// coordinate is scaled by 1, by a factor one or two ulps from 1, or by 1 +- 1e-10 (beyond the
+/// search's margin).
+template <int D>
+void near_faces() {
+  const std::string what = std::to_string(D) + "D points on the cells' faces";
+  const double radius = 0.2, side = radius / NeighborSearch<D>::cells_per_radius;
+  const int n_side = D == 3 ? 11 : 40;
+  ParticleSet<D> ps = make_set<D>(true, n_side, 5);
+  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+  std::mt19937 rng(17);
+  const double steps[] = {0.0, 2.3e-16, -1.2e-16, 4.5e-16, -2.3e-16, 1e-10, -1e-10};
+  std::uniform_int_distribution<int> pick(0, 6);
+  for (int i = 0; i < ps.size(); ++i) {
+    int rem = i;
+    for (int k = 0; k < D; ++k) {
+      x(i, k) = side * (rem % n_side) * (1.0 + steps[pick(rng)]);
+      rem /= n_side;
+    }
+  }
+  Kokkos::deep_copy(ps.x, x);
+  NeighborSearch<D> search;
+  long long pairs = 0;
+  const bool same = matches_brute_force<D>(ps, search.build(ps, radius), radius, &pairs);
+  search.sort_by_cell(ps, radius);
+  long long pairs_sorted = 0;
+  const bool same_sorted = matches_brute_force<D>(ps, search.build_after_sort(ps, radius), radius, &pairs_sorted);
+  test::check(same && same_sorted && pairs > 0 && pairs == pairs_sorted,
+              what + ": lists equal brute force before and after the sort (" + std::to_string(pairs) + " pairs)");
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   run<2>(false, 40);
@@ -370,5 +420,7 @@ int main(int argc, char** argv) {
   verlet<3>();
   brute_force_check<2>();
   brute_force_check<3>();
+  near_faces<2>();
+  near_faces<3>();
   return session.result();
 }

@@ -159,11 +159,25 @@ class NeighborSearch {
         hi[k] = ci + reach < grid.dims[k] ? ci + reach : grid.dims[k] - 1;
         c[k] = lo[k];
       }
+      // The rows' slot ranges first, then their candidates: the ranges' loads issue together, and after each
+      // row's end (a branch that mispredicts: rows hold a few candidates each) the next row's range is at hand
+      // instead of behind its cell index and two loads. (Trimming each row to the cells nearer than the radius
+      // across the other axes, a third fewer candidates in 3D, was measured no faster: doc/performance.md.)
+      constexpr int max_rows = D == 3 ? (2 * reach + 1) * (2 * reach + 1) : 2 * reach + 1;
+      int begin[max_rows], end[max_rows];
+      int rows = 0;
       while (true) {
         c[0] = lo[0];
         const long long first = grid.linear(c);
-        const int end = cell_start(first + (hi[0] - lo[0]) + 1);
-        for (int s = cell_start(first); s < end; ++s) {
+        begin[rows] = cell_start(first);
+        end[rows] = cell_start(first + (hi[0] - lo[0]) + 1);
+        ++rows;
+        int k = 1;
+        while (k < D && ++c[k] > hi[k]) { c[k] = lo[k]; ++k; }
+        if (k == D) break;
+      }
+      for (int q = 0; q < rows; ++q)
+        for (int s = begin[q]; s < end[q]; ++s) {
           const int j = sorted(s);
           if (j == i) continue;
           double d2 = 0.0;
@@ -173,10 +187,6 @@ class NeighborSearch {
           }
           f(j, d2 < r2);
         }
-        int k = 1;
-        while (k < D && ++c[k] > hi[k]) { c[k] = lo[k]; ++k; }
-        if (k == D) break;
-      }
     };
 
     // One pass over the candidates: each row's neighbours go to a padded buffer of `width` slots a row (the
