@@ -639,6 +639,73 @@ void lattice_clusters() {
                                    std::to_string(wrong_first) + " columns)");
 }
 
+/// The fill's rows in column order: on a set sorted by cell the list of each particle is in index order, so the
+/// fill writes a sorted row with its diagonal in place and no sort; a list in any other order takes the sort.
+/// Both must give rows sorted by column with the diagonal among them, and the same matrix: the sorted set's
+/// list, and the same list with every row reversed (which sums the diagonal in the reverse order: equal to
+/// 1e-13 of it, the off-diagonals and columns exactly).
+template <int D>
+void rows_in_column_order() {
+  const std::string what = std::to_string(D) + "D open tank, sorted by cell";
+  const SceneDescription s = small_tank<D>(false);
+  const Scheme sch = ClassifiedScene<D>::scheme(s, LaplacianModel::HL);
+  ParticleSet<D> ps = to_particle_set<D>(build_particles(s, D, sch.max_radius()));
+  NeighborSearch<D> search;
+  search.sort_by_cell(ps, sch.max_radius());
+  const NeighborList nl = search.build_after_sort(ps, sch.max_radius());
+  Operators<D> ops(sch, s.d0);
+  ops.number_density(ps, nl, ps.n);
+  const View<int*> role = PressurePoisson<D>::classify(ps, ps.n, 0.97 * ops.constants().n0_number_density, true);
+  // the same list, each row reversed
+  NeighborList reversed = nl;
+  reversed.neighbors = View<int*>("reversed", nl.neighbors.extent(0));
+  reversed.distance = View<double*>("reversed_distance", nl.distance.extent(0));
+  auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.offsets);
+  auto nb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.neighbors);
+  auto dist = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.distance);
+  auto rnb = Kokkos::create_mirror_view(reversed.neighbors);
+  auto rdist = Kokkos::create_mirror_view(reversed.distance);
+  bool index_order = true;
+  for (int i = 0; i < ps.size(); ++i)
+    for (int a = off(i), b = off(i + 1) - 1; a < off(i + 1); ++a, --b) {
+      rnb(b) = nb(a);
+      rdist(b) = dist(a);
+      index_order = index_order && (a == off(i) || nb(a) > nb(a - 1));
+    }
+  Kokkos::deep_copy(reversed.neighbors, rnb);
+  Kokkos::deep_copy(reversed.distance, rdist);
+  test::check(index_order, what + ": every particle's list is in index order (the fill's path without a sort)");
+  View<double*> rhs("rhs", ps.size());
+  Kokkos::deep_copy(rhs, 1.0);
+  const auto a_of = ops.laplacian_coefficient();
+  const HostCsr in_order = to_host(PressurePoisson<D>::assemble(ps, nl, a_of, role, rhs).A);
+  const HostCsr sorted = to_host(PressurePoisson<D>::assemble(ps, reversed, a_of, role, rhs).A);
+  auto rows_sorted = [](const HostCsr& h) {
+    for (int r = 0; r < h.n; ++r) {
+      bool diagonal = false;
+      for (size_t k = h.rp[r]; k < h.rp[r + 1]; ++k) {
+        if (k > h.rp[r] && !(h.ci[k] > h.ci[k - 1])) return false;
+        diagonal = diagonal || h.ci[k] == r;
+      }
+      if (!diagonal) return false;
+    }
+    return h.n > 0;
+  };
+  bool same = in_order.n == sorted.n && in_order.rp == sorted.rp && in_order.ci == sorted.ci;
+  double worst_diag = 0.0;
+  for (int r = 0; same && r < in_order.n; ++r)
+    for (size_t k = in_order.rp[r]; k < in_order.rp[r + 1]; ++k)
+      if (in_order.ci[k] == r)
+        worst_diag = std::max(worst_diag, std::abs(in_order.v[k] - sorted.v[k]) / std::abs(in_order.v[k]));
+      else
+        same = same && in_order.v[k] == sorted.v[k];
+  test::check(rows_sorted(in_order) && rows_sorted(sorted),
+              what + ": rows sorted by column with their diagonal, from the list in order and from the reversed one (" +
+                  std::to_string(in_order.n) + " rows)");
+  test::check(same && worst_diag < 1e-13, what + ": the same matrix both ways (columns and off-diagonals exactly, "
+                                                 "the diagonal to " + test::str(worst_diag) + ")");
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   for (bool walls : {true, false})
@@ -663,5 +730,7 @@ int main(int argc, char** argv) {
     crs_operator<3>(closed);
   }
   lattice_clusters();
+  rows_in_column_order<2>();
+  rows_in_column_order<3>();
   return session.result();
 }

@@ -311,7 +311,12 @@ class PressurePoisson {
     Kokkos::parallel_for("mpsflow::PPE::fill", RangePolicy(0, num_rows), KOKKOS_LAMBDA(const int r) {
       const int i = particle_of(r);
       size_t pos = row_ptr(r);
-      const size_t diag_pos = pos++;
+      // The diagonal's slot is taken where its column falls among the entries written so far (before the first
+      // column above r): a list in column order (one rank, the particles sorted by cell) then gives a sorted row
+      // with no sort. `in_order` says whether it did; the insertion sort below runs only where it did not.
+      size_t diag_pos = row_ptr(r + 1);
+      LocalOrdinal previous = -1;
+      bool in_order = true;
       double diag = 0.0, known = 0.0, coupled_diag = 0.0, coupled_known = 0.0;
       const bool couple = coupled && kind(i) == kind_id(Kind::Fluid);
       int touch = 0;
@@ -345,29 +350,35 @@ class PressurePoisson {
         touch |= role(j) == B;
         if (has_value && role(j) == B) known += a * dirichlet_value(j);
         if (role(j) == U) {
-          col(pos) = row_of(j);
+          const LocalOrdinal cj = row_of(j);
+          if (cj > LocalOrdinal(r) && diag_pos == row_ptr(r + 1)) diag_pos = pos++;
+          in_order = in_order && cj > previous;
+          previous = cj;
+          col(pos) = cj;
           double v = -a;
           if (couples_entry) v += entry;
           val(pos) = v;
           ++pos;
         }
       }
+      if (diag_pos == row_ptr(r + 1)) diag_pos = pos;  // every column below r: the diagonal last
       col(diag_pos) = r;
       val(diag_pos) = diag;
       if (couple) val(diag_pos) += coupled_diag;
-      // Sort the row by column (insertion sort: rows hold a few dozen entries).
-      for (size_t s = row_ptr(r) + 1; s < row_ptr(r + 1); ++s) {
-        const LocalOrdinal c = col(s);
-        const double v = val(s);
-        size_t t = s;
-        while (t > row_ptr(r) && col(t - 1) > c) {
-          col(t) = col(t - 1);
-          val(t) = val(t - 1);
-          --t;
+      // A row not in column order is sorted (insertion sort: rows hold a few dozen entries).
+      if (!in_order)
+        for (size_t s = row_ptr(r) + 1; s < row_ptr(r + 1); ++s) {
+          const LocalOrdinal c = col(s);
+          const double v = val(s);
+          size_t t = s;
+          while (t > row_ptr(r) && col(t - 1) > c) {
+            col(t) = col(t - 1);
+            val(t) = val(t - 1);
+            --t;
+          }
+          col(t) = c;
+          val(t) = v;
         }
-        col(t) = c;
-        val(t) = v;
-      }
       b(r) = rhs(i) + known;
       if (couple) b(r) += coupled_known;
       x0(r) = p(i);
