@@ -117,15 +117,13 @@ class NeighborSearch {
     if (sorted_x_ == nullptr || sorted_x_ != ps.x.data() || n != sorted_size_ || radius != sorted_radius_)
       return build(ps, radius, skip_idle_solids, distances);
     sorted_x_ = nullptr;  // one search per sort
-    View<int*> sorted = sorted_.get(n);
-    Kokkos::parallel_for("mpsflow::NeighborSearch::slots_in_order", RangePolicy(0, n),
-                         KOKKOS_LAMBDA(const int k) { sorted(k) = k; });
-    return search(ps, radius, sorted, skip_idle_solids, distances);
+    // every slot holds its own particle: no slot table
+    return search(ps, radius, View<int*>(), skip_idle_solids, distances);
   }
 
  private:
-  /// The lists from the cells (cell_, cell_start_, grid_) and slots (`sorted`) of the particles' current
-  /// positions.
+  /// The lists from the cells (cell_, cell_start_, grid_) and slots (`sorted`; empty: slot k holds particle k,
+  /// a set that sort_by_cell has just ordered) of the particles' current positions.
   NeighborList search(const ParticleSet<D>& ps, double radius, const View<int*>& sorted, bool skip_idle_solids,
                       bool distances) {
     const Index n = ps.size();
@@ -140,6 +138,7 @@ class NeighborSearch {
     const auto cell_start = cell_start_;
     const double r2max = radius * radius;
     auto offsets = list.offsets;
+    const bool own_slots = sorted.extent(0) == 0;
 
     // Visit each particle j != i in the cells within `reach` cells of i's on every axis (the grid has
     // cells_per_radius cells a radius): f(j, |r_ij| < radius). Cells that differ only in x are adjacent in
@@ -178,7 +177,7 @@ class NeighborSearch {
       }
       for (int q = 0; q < rows; ++q)
         for (int s = begin[q]; s < end[q]; ++s) {
-          const int j = sorted(s);
+          const int j = own_slots ? s : sorted(s);
           if (j == i) continue;
           double d2 = 0.0;
           for (int k = 0; k < D; ++k) {
