@@ -15,7 +15,10 @@ steps of d0/4, 5 mm at d0 = 0.02 m, so its "10 mm" is the first sample 15 mm dow
 up to a step's worth of fall (about 40 ms early in the collapse): the column-volume gauge H4c
 (input/dambreak/heights-column-volume.xml), continuous, is used where the run has it.
 
-  scripts/front_arrival.py RUN [RUN ...] [--reservoir]
+With --scaled: the runs' fronts, MARIN's (its first 2 mm at H3 and H2) and Martin & Moyce's on one dimensionless
+clock, T = t sqrt(g / H), as distances from the door over H (scaled()).
+
+  scripts/front_arrival.py RUN [RUN ...] [--reservoir] [--scaled]
 """
 import argparse
 import glob
@@ -85,10 +88,48 @@ def arrivals(run):
     return d0, dim, first
 
 
+DOOR, HEIGHT = 1.992, 0.55  # the reservoir's face at t = 0 and its depth (the case sheet)
+MARTIN_MOYCE = os.path.join(HERE, "..", "test", "data", "martin_moyce", "surge_front_a2.25in.dat")
+
+
+def scaled(runs):
+    """The front on one clock for the three: its distance from the door over the depth H, at T = t sqrt(g / H).
+    MARIN: the first rise of 2 mm at H3 and H2 (the film ahead of the 2 cm level). Martin & Moyce (a = 2.25 in,
+    the column 2a high: H = 2a, so their T' = t sqrt(2 g / a) = 2 T and their Z = x / a puts the front (Z - 1) / 2
+    H from the door). The runs: the fluid's smallest x less d0/2 (the "tip"), interpolated between snapshots."""
+    g = 9.81
+    exp = np.loadtxt(MEASURED, skiprows=1)
+    points = []
+    for col, xg in ((9, 1.488), (10, 0.992)):  # H3, H2 by position (README's column caveat)
+        h = exp[:, col] - exp[:50, col].mean()
+        points.append((exp[np.argmax(h > 0.002), 0] * np.sqrt(g / HEIGHT), (DOOR - xg) / HEIGHT))
+    mm = np.loadtxt(MARTIN_MOYCE) if os.path.exists(MARTIN_MOYCE) else None
+    tracks = []
+    for run in runs:
+        prm = parameters(os.path.join(run, "parameters.xml"))
+        d0 = float(prm["Scene/Particle Spacing"])
+        t, x = [], []
+        for path in sorted(glob.glob(os.path.join(run, "snapshots", "particles_*.h5"))):
+            with h5py.File(path, "r") as f:
+                fluid = f["kind"][:] == 0
+                t.append(float(f.attrs["time"]))
+                x.append((DOOR - (f["position"][:][fluid][:, 0].min() - 0.5 * d0)) / HEIGHT)
+        tracks.append((os.path.basename(os.path.normpath(run)), np.array(t) * np.sqrt(g / HEIGHT), np.array(x)))
+    print("\n| T = t sqrt(g/H) | MARIN (2 mm) x/H | Martin & Moyce x/H | " +
+          " | ".join(name + " x/H" for name, _, _ in tracks) + " |")
+    print("|---|---|---|" + "---|" * len(tracks))
+    for T, xm in points:
+        mmx = "%.3f" % ((np.interp(2 * T, mm[:, 0], mm[:, 1]) - 1) / 2) if mm is not None else "-"
+        runs_x = ["%.3f" % np.interp(T, tt, xx) if tt.size and tt[-1] >= T else "-" for _, tt, xx in tracks]
+        print("| %.3f | %.3f | %s | %s |" % (T, xm, mmx, " | ".join(runs_x)))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--reservoir", action="store_true", help="also the reservoir gauge H4 of 3D runs")
+    ap.add_argument("--scaled", action="store_true",
+                    help="also the runs' fronts, MARIN's and Martin & Moyce's on one clock, T = t sqrt(g/H)")
     args = ap.parse_args()
     print("| run | D | d0 [m] | H3 2 cm [s] | H3 tip [s] | H2 2 cm [s] | H2 tip [s] |")
     print("|---|---|---|---|---|---|---|")
@@ -100,6 +141,8 @@ def main():
               cell("H3 2 cm"), cell("H3 tip"), cell("H2 2 cm"), cell("H2 tip")))
     if args.reservoir:
         reservoir(args.runs)
+    if args.scaled:
+        scaled(args.runs)
     return 0
 
 
