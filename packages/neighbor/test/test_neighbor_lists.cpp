@@ -370,12 +370,12 @@ void one_pass() {
                   std::to_string(second) + ", " + std::to_string(third) + " (crowded), " + std::to_string(fourth));
 }
 
-/// The search visits, of each row of cells along x, only the cells within the radius across the other axes
-/// (CellGrid::gap): points on the cells' faces, a rounding's width to either side of them, and pairs at the
-/// radius to the last bit must still give brute force's lists. The lattice's spacing is the cell's side
-/// (radius / 2), so its points sit on the faces and its pairs (2, 0, 0) apart lie at the radius; each
-/// coordinate is scaled by 1, by a factor one or two ulps from 1, or by 1 +- 1e-10 (beyond the
-/// search's margin).
+/// Points on the cells' faces, a rounding's width to either side of them, and pairs at the radius to the last
+/// bit must give brute force's lists: what a search that leaves out cells by their distance from the particle
+/// (tried, doc/performance.md, "The rows' slot ranges first") gets wrong first. The lattice's spacing is the
+/// cell's side (radius / 2), so its points sit on the faces and its pairs (2, 0, 0) apart lie at the radius;
+/// each coordinate is scaled by 1, by a factor one or two ulps from 1, or by 1 +- 1e-10 (beyond the tried
+/// search's margin of 1e-9 of a cell).
 template <int D>
 void near_faces() {
   const std::string what = std::to_string(D) + "D points on the cells' faces";
