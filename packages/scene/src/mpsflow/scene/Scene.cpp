@@ -221,7 +221,7 @@ double SceneDescription::estimate_particles(int dim, double max_radius) const {
   }
   double inner = 1.0, outer = 1.0;
   for (int k = 0; k < dim; ++k) {
-    const double cells = std::floor(tank_size[k] / d0 + 1e-9);
+    const double cells = tank_cells(tank_size[k], d0);
     inner *= cells;
     outer *= cells + 2.0 * layers;
   }
@@ -293,12 +293,20 @@ void add_gate(const SceneDescription& s, int dim, int layers, HostParticles& h) 
 }
 }  // namespace
 
+int tank_cells(double size, double d0) {
+  // The cells (k + 1/2) d0 < size, less a rounding margin: the first wall layer then lies d0 beyond the last
+  // lattice point inside the tank, which a water block reaching that wall fills. Rounding size / d0 to the
+  // nearest integer instead put a tank of 80.5 d0 (SPHERIC Test 2's 3.22 m at d0 = 0.04 m) at 81 cells: an empty
+  // layer between the water and the wall, a free surface (p = 0) along the wall behind the reservoir.
+  return std::max(1, int(std::ceil(size / d0 - 0.5 - 1e-9)));
+}
+
 HostParticles build_particles(const SceneDescription& s, int dim, double max_radius) {
   const double d0 = s.d0;
   const int dummy = s.dummy_layers >= 0 ? s.dummy_layers : std::max(0, int(std::ceil(max_radius / d0 - 1e-9)) - 1);
   const int layers = s.wall_layers + dummy;
   int cells[3] = {1, 1, 1};
-  for (int k = 0; k < dim; ++k) cells[k] = int(std::lround(s.tank_size[k] / d0));
+  for (int k = 0; k < dim; ++k) cells[k] = tank_cells(s.tank_size[k], d0);
   HostParticles h;
   const int up = dim - 1;  // vertical axis
   int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};

@@ -76,6 +76,10 @@ struct HostParticles {
   size_t count(Kind k) const;
 };
 
+/// The lattice cells a tank of this size holds along one axis: those whose centre, (k + 1/2) d0 from the tank's
+/// lower corner, lies inside it; the wall's first layer is the next cell.
+int tank_cells(double size, double d0);
+
 /// Lays out the particles of a scene in dimension dim (2: x-z plane of the description's x and z).
 HostParticles build_particles(const SceneDescription& scene, int dim, double max_radius);
 
