@@ -207,6 +207,31 @@ mpsflow_case_test(NAME gate_dam_break_2d LABELS verification TIMEOUT 300
        "--set" "Output/Snapshot Interval=0.02"
   CHECK "test/scripts/check_gate.py out/gate_dam_break_2d")
 
+# The release (doc/validation.md, "The release"): the column's acceleration at its sixth step against potential flow
+# (scripts/release_acceleration.py, the exact series). With the surface value from the pressure's own slope
+# (Free Surface Pressure = gradient) the face layer gets 1.02 (2D) / 1.01 (3D) of the exact a_s (measured;
+# asserted 0.95-1.05) and the whole column is within 1.7 % / 2.9 % of g (asserted 2.5 % / 4 %); with the paper's
+# p = 0 the face gets 0.76 / 0.81 (asserted below 0.85: the cut support's half gradient, which the check must see).
+# Inside, every rule is within 1 % of g (asserted 2 %): the coarse 3D reservoir was at 51 % of g before its back
+# wall was put one spacing from the water (a tank of 80.5 d0; test_scene.cpp).
+foreach(rule gradient zero)
+  if(rule STREQUAL gradient)
+    set(face2 "--min-face-ratio 0.95 --max-face-ratio 1.05 --max-rms 0.025")
+    set(face3 "--min-face-ratio 0.95 --max-face-ratio 1.05 --max-rms 0.04")
+  else()
+    set(face2 "--max-face-ratio 0.85")
+    set(face3 "--max-face-ratio 0.85")
+  endif()
+  mpsflow_case_test(NAME release_2d_${rule} LABELS verification TIMEOUT 120
+    ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/column-2d.xml "--set" "Scheme/Free Surface Pressure=${rule}"
+         "--set" "Time/Maximum Steps=6" "--set" "Output/Snapshot Interval=1e-9"
+    CHECK "scripts/release_acceleration.py out/release_2d_${rule} --step 6 ${face2} --max-interior-rms 0.02")
+  mpsflow_case_test(NAME release_3d_${rule} LABELS verification TIMEOUT 120
+    ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
+         "--set" "Scheme/Free Surface Pressure=${rule}" "--set" "Time/Maximum Steps=6" "--set" "Output/Snapshot Interval=1e-9"
+    CHECK "scripts/release_acceleration.py out/release_3d_${rule} --step 6 ${face3} --max-interior-rms 0.02")
+endforeach()
+
 # The 2D dam break (Koshizuka & Oka's column, a = 0.146 m, d0 = 4 mm) with its default CMPS-HS-HL + DS + the CMPS term in the PPE to
 # t sqrt(g/a) = 10 (1.21 s): no blow-up (the run fails on one), the front reaches the far wall. The front runs
 # ahead of Martin & Moyce by 13-19 % up to the wall (target 5 %, not met; doc/validation.md); asserted below 25 %.

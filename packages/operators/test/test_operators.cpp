@@ -861,6 +861,61 @@ void surface_dirichlet_value() {
   }
 }
 
+/// Free Surface Pressure = gradient (Operators::surface_gradient_pressure) on a lattice cube of fluid: the value
+/// is (d0/2) times the slope of the given pressure into the fluid, by GC's corrected difference gradient. A
+/// hydrostatic field gives rho g d0/2 on the top (hydrostatic's value, to GC's exactness) and 0 on a side, a field
+/// rising away from a side at slope rho a gives rho a d0/2 on that side, whatever the field's own value at the
+/// surface particle (it cancels); a downward-facing surface, an interior particle and a field of 0 give 0.
+template <int D>
+void surface_gradient_value() {
+  const double d0 = 0.1, rho = 1000.0, g = 9.81, a = 4.0;
+  Lattice<D> L = make_lattice<D>(4, d0);
+  NeighborSearch<D> search;
+  const NeighborList nl = search.build(L.ps, 2.1 * d0);
+  const int n = L.ps.size();
+  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.ps.x);
+  auto find = [&](double side, double height) {
+    for (int i = 0; i < n; ++i) {
+      bool ok = std::abs(hx(i, 0) - side) < 1e-9 && std::abs(hx(i, D - 1) - height) < 1e-9;
+      for (int k = 1; k + 1 < D; ++k) ok = ok && std::abs(hx(i, k)) < 1e-9;
+      if (ok) return i;
+    }
+    return -1;
+  };
+  const double top = 4 * d0;
+  const int surface = find(0.0, top), bottom = find(0.0, -top), side = find(top, 0.0), inside = find(0.0, 0.0);
+  const std::string dim = std::to_string(D) + "D";
+  Scheme scheme = scheme_for<D>(LaplacianModel::HL, GradientModel::CMPS, d0);
+  Operators<D> ops(scheme, d0);
+  View<double*> nd("n", n), value("value", n), p("p", n);
+  ops.number_density(L.ps, nl, nd);
+  auto field = [&](auto f) {
+    auto hp = Kokkos::create_mirror_view(p);
+    for (int i = 0; i < n; ++i) hp(i) = f(hx(i, 0), hx(i, D - 1));
+    Kokkos::deep_copy(p, hp);
+    ops.surface_gradient_pressure(L.ps, nl, nd, p, value);
+  };
+  // hydrostatic, its surface d0/2 above the top row, plus 300 Pa: a constant does not enter a slope
+  field([&](double, double z) { return rho * g * (top + 0.5 * d0 - z) + 300.0; });
+  const double expect = rho * g * d0 / 2;
+  std::cout << "  " << dim << " gradient surface value, hydrostatic field, / (rho g d0/2): top "
+            << at<D>(value, surface) / expect << ", bottom " << at<D>(value, bottom) / expect << ", side "
+            << at<D>(value, side) / expect << ", inside " << at<D>(value, inside) / expect << "\n";
+  test::check(std::abs(at<D>(value, surface) / expect - 1) < 1e-10, dim + ": a horizontal top at rest takes rho g d0/2");
+  test::check(at<D>(value, bottom) == 0.0, dim + ": a downward-facing surface takes 0");
+  test::check(std::abs(at<D>(value, side)) < 1e-9 * expect, dim + ": a vertical side under a vertical slope takes 0");
+  test::check(at<D>(value, inside) == 0.0, dim + ": a particle with full support is no surface particle: 0");
+  // the face at x = top accelerating outward at a: p rises into the fluid at rho a
+  field([&](double x, double) { return rho * a * (top + 0.5 * d0 - x); });
+  const double face = rho * a * d0 / 2;
+  std::cout << "  " << dim << " gradient surface value, a face accelerating at " << a << " m/s^2: side "
+            << at<D>(value, side) / face << " of rho a d0/2, top " << at<D>(value, surface) << " Pa\n";
+  test::check(std::abs(at<D>(value, side) / face - 1) < 1e-10, dim + ": the accelerating face takes rho a d0/2");
+  test::check(std::abs(at<D>(value, surface)) < 1e-9 * face, dim + ": the top, under a horizontal slope, takes 0");
+  field([&](double, double) { return 0.0; });
+  test::check(at<D>(value, surface) == 0.0 && at<D>(value, side) == 0.0, dim + ": free fall (p = 0) takes 0");
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   laplacians_and_gradients<2>();
@@ -883,5 +938,7 @@ int main(int argc, char** argv) {
   cmps_reference_on_the_surface<3>();
   surface_dirichlet_value<2>();
   surface_dirichlet_value<3>();
+  surface_gradient_value<2>();
+  surface_gradient_value<3>();
   return session.result();
 }

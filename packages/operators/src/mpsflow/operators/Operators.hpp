@@ -302,6 +302,58 @@ class Operators {
                          });
   }
 
+  /// Dirichlet value of the free-surface fluid particles, `Free Surface Pressure = gradient`: the pressure half a
+  /// spacing inside the surface by the pressure's own slope, p_i = (d0/2) max(0, -n_i . G_i), n_i the outward
+  /// normal of surface_dirichlet_pressure and G_i the corrected difference gradient of the pressures `p` (the
+  /// last step's: every kind, their positions now), G_i = C_i^-1 (d/n0) sum_j (p_j - p_i) r_ij / r^2 w, which
+  /// is exact for a linear field on a cut support (GC, Khayyer & Gotoh 2011). At rest this is the hydrostatic
+  /// value rho g d0/2; on a face the flow accelerates away from (the dam's front at its release) it is
+  /// rho (d0/2) |a . n| where `hydrostatic` gives 0, and in free fall 0. Where C_i is ill-conditioned (a
+  /// splash, a line of particles) or no neighbour gives a normal: 0. For every other particle: 0 (doc/theory.md).
+  void surface_gradient_pressure(const ParticleSet<D>& ps, const NeighborList& nl, const View<double*>& n_star,
+                                 const View<double*>& p, View<double*> value) const {
+    const auto x = ps.x;
+    const auto kind = ps.kind;
+    const auto off = nl.offsets;
+    const auto nb = nl.neighbors;
+    const double re = scheme_.re_number_density, re_grad = scheme_.re_gradient;
+    const bool wendland = scheme_.gradient_wendland;
+    const double scale = double(D) / c_.n0_gradient_weight;
+    const double max_condition = scheme_.gc_max_condition;
+    const double surface_n = scheme_.beta * c_.n0_number_density;
+    const double half = 0.5 * d0_;
+    const auto dist = nl.distance;
+    Kokkos::parallel_for("mpsflow::Operators::surface_gradient_pressure", RangePolicy(0, ps.num_owned),
+                         KOKKOS_LAMBDA(const int i) {
+                           value(i) = 0.0;
+                           if (kind(i) != kind_id(Kind::Fluid) || !(n_star(i) < surface_n)) return;
+                           double m[D] = {};
+                           double g[3] = {0, 0, 0};
+                           double moment[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+                           for (int q = off(i); q < off(i + 1); ++q) {
+                             const int j = nb(q);
+                             const Vec<D> r = difference<D>(x, i, j);
+                             const double w = kernel_w(dist(q), re);
+                             for (int k = 0; k < D; ++k) m[k] += r[k] * w;
+                             const double wg = gradient_weight(dist(q), re_grad, wendland);
+                             if (wg == 0.0) continue;
+                             const double r2 = dot(r, r);
+                             const double dp = p(j) - p(i);
+                             for (int k = 0; k < D; ++k) {
+                               g[k] += scale * dp * r[k] / r2 * wg;
+                               for (int l = 0; l < D; ++l) moment[k][l] += scale * r[k] * r[l] / r2 * wg;
+                             }
+                           }
+                           double len2 = 0.0;
+                           for (int k = 0; k < D; ++k) len2 += m[k] * m[k];
+                           if (!(len2 > 0.0) || !apply_inverse_moment<D>(moment, g, max_condition)) return;
+                           double gm = 0.0;  // G . m = -(G . n) |m|
+                           for (int k = 0; k < D; ++k) gm += g[k] * m[k];
+                           const double inward = gm / Kokkos::Experimental::sqrt(len2);
+                           value(i) = inward > 0.0 ? half * inward : 0.0;
+                         });
+  }
+
   /// HS source b_i = -(rho / (n0 dt)) Dn/Dt_i of the PPE A p = b (A = -L), for fluid rows. Fluid pairs use
   /// the HS pair term re (-r_ij . u_ij) / r^3. With `solid_flux`, a pair with a solid neighbour (excluded
   /// from the PPE) uses the Laplacian's own pair coefficient instead, (rho/dt) a(r) (-r_ij . u_ij): the

@@ -99,8 +99,11 @@ RCP<const ParameterList> Scheme::getValidParameters() {
              "Dirichlet value of a free-surface particle: zero at its centre (the paper), or hydrostatic: "
              "rho (d0/2) max(0, -g . n), n the outward normal from the number-density kernel, the pressure at the "
              "particle's centre half a spacing below the surface it represents; with CMPS (reference surface) this "
-             "makes the surface particle's gradient exact on a lattice, which zero leaves at half (doc/theory.md)",
-             rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("zero", "hydrostatic"))));
+             "makes the surface particle's gradient exact on a lattice, which zero leaves at half; or gradient: "
+             "(d0/2) max(0, -n . G), G the last step's pressure gradient corrected for the cut support (GC), the "
+             "same value at rest that also follows the flow's acceleration (a dam's released face, a free jet: 0) "
+             "(doc/theory.md)",
+             rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("zero", "hydrostatic", "gradient"))));
   valid->set("Wall Pressure", "extrapolated",
              "extrapolated: wall and dummy particles leave the PPE and take the pressure of the fluid around them "
              "plus the hydrostatic difference; the HS source carries the wall's flux with the Laplacian's pair "
@@ -234,6 +237,7 @@ Scheme Scheme::from_parameters(ParameterList& list, double d0) {
   s.beta = list.get<double>("Free Surface Beta");
   s.neighbor_beta = list.get<double>("Free Surface Neighbor Ratio");
   s.surface_pressure_hydrostatic = list.get<std::string>("Free Surface Pressure") == "hydrostatic";
+  s.surface_pressure_gradient = list.get<std::string>("Free Surface Pressure") == "gradient";
   s.density_relaxation = list.get<double>("Density Relaxation");
   s.ecs = list.get<bool>("Error Compensating Source");
   s.walls_in_ppe = list.get<std::string>("Wall Pressure") == "PPE";

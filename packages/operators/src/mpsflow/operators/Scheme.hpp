@@ -31,9 +31,11 @@ struct Scheme {
   /// free surface also where the neighbour count (all kinds, within re of n) is below this times the lattice's
   /// (0: off); catches a droplet pressed against a wall, whose n* the close pairs raise above beta n0
   double neighbor_beta = 0.0;
-  /// Dirichlet value of a free-surface particle: 0 at its centre (the paper), or the hydrostatic pressure half a
-  /// spacing below the surface, rho (d0/2) max(0, -g . n) with n the outward normal (doc/theory.md)
+  /// Dirichlet value of a free-surface particle: 0 at its centre (the paper), or the pressure half a spacing
+  /// below the surface, by the body force (hydrostatic: rho (d0/2) max(0, -g . n), n the outward normal) or by
+  /// the last step's corrected pressure gradient (gradient: (d0/2) max(0, -n . G)); doc/theory.md
   bool surface_pressure_hydrostatic = false;
+  bool surface_pressure_gradient = false;
   bool walls_in_ppe = false;  ///< wall particles are PPE unknowns (theory.md) or take extrapolated pressure
   bool solid_pressure_floor = false;  ///< extrapolated solid pressures below 0 (the free surface's) are taken as 0
   bool pmin_fluid_only = false;       ///< standard gradient: pmin_i over fluid neighbours only

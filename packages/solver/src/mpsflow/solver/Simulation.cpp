@@ -475,9 +475,12 @@ void Simulation<D>::Impl::advance(double dt) {
   phase.enter("mpsflow::step::ppe_assembly");
   const LaplacianCoefficient a_of = ops->laplacian_coefficient();
   View<double*> surface_value;  // Free Surface Pressure = hydrostatic: the Dirichlet particles' own p
-  if (scheme.surface_pressure_hydrostatic) {
+  if (scheme.surface_pressure_hydrostatic || scheme.surface_pressure_gradient) {
     surface_value = surface_value_buffer.filled(n, 0.0);
-    ops->surface_dirichlet_pressure(ps, nl, ps.n, g, rho, surface_value);
+    if (scheme.surface_pressure_hydrostatic)
+      ops->surface_dirichlet_pressure(ps, nl, ps.n, g, rho, surface_value);
+    else  // from p^n, which ps.p holds until this step's solve
+      ops->surface_gradient_pressure(ps, nl, ps.n, ps.p, surface_value);
     refresh(surface_value);  // a ghost Dirichlet neighbour's value, from its owner
   }
   auto assemble = [&]() {
