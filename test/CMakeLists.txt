@@ -443,33 +443,33 @@ set_tests_properties(input_rejects_unknown_muelu_parameter PROPERTIES LABELS uni
 
 # ---------------------------------------------------------------- verification: SPHERIC Test 2, coarse
 # The case's own scheme (CMPS-HS-HL + collisions + CMPS's term in the PPE), d0 = 0.04 m to t = 1.0 s (about 25 s
-# here). The P1 windows come from its ensemble of five seeded perturbed starts (TAG=offset bash
-# scripts/spheric_ensemble.sh cmps-hs-hl 5 coarse --set Scheme/Collision/Enabled=true --set "Scheme/CMPS Offset In
-# PPE=true"; doc/validation.md): the smoothed peak from the ensemble's minimum minus one standard deviation to its
-# maximum plus one (16.65-29.15 kPa, std 4.83 -> 11.8-34.0 kPa), the first impact over its range widened by three
-# standard deviations (0.437-0.441 s, std 0.0015 -> 0.432-0.446 s). Sixteen round-off variants (PPE tolerance
-# 5e-7 to 8e-6, CG + Jacobi and CG + MueLu, 1 thread) gave 19.3-25.2 kPa and 0.440-0.442 s (bash scripts/spheric_roundoff.sh case [--solver input/solvers/cg-muelu.xml]), all inside. The
-# standard MPS (59.5 kPa) fails the band, CMPS with the minimum reference (0.408 s) the window. The schemes
-# without the term are not in ctest past the impact: over the same sixteen variants MPS-HS-HL + collisions and
-# CMPS-HS-HL + collisions each blew up in 4 of 8 (CG + Jacobi) between t = 0.63 and 0.92 s, and their peaks spread
-# over 15.7-49.1 and 12.3-17.6 kPa (doc/validation.md, "The coarse runs without CMPS's term"). The run itself
-# fails on a blow-up (NaN, a particle through a wall, a kick past Time/Maximum Fluid Speed, a PPE that does not
-# converge); the check holds the windows that scripts/compare_spheric.py --check-coarse states.
+# here). The P1 windows come from its ensemble on the reservoir with its back wall one spacing from the water
+# (since the fix of scene_lattice; the windows before were of a reservoir with a free surface on its back): the
+# unperturbed start and five seeded perturbed starts (TAG=offset-fixed bash scripts/spheric_ensemble.sh
+# cmps-hs-hl 5 coarse --set Scheme/Collision/Enabled=true --set "Scheme/CMPS Offset In PPE=true";
+# doc/validation.md), the smoothed peak from their minimum minus one standard deviation to their maximum plus one
+# (18.08-24.79 kPa, std 3.37 -> 14.7-28.2 kPa), the first impact over its range widened by three standard
+# deviations (0.424-0.435 s, std 0.0046 -> 0.410-0.449 s). Eight round-off variants (PPE tolerance 5e-7 to 8e-6,
+# 1 thread: bash scripts/spheric_roundoff.sh case) gave 23.4-25.1 kPa and 0.435 s, all inside. The standard MPS
+# (0.464 s, and a P1 impulse of 48 % of the measured) and CMPS-HS-HL without the term (40.3 kPa) fail them. The
+# run itself fails on a blow-up (NaN, a particle through a wall, a kick past Time/Maximum Fluid Speed, a PPE that
+# does not converge); the check holds the windows that scripts/compare_spheric.py --check-coarse states.
 mpsflow_case_test(NAME spheric_test2_coarse LABELS verification
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
-  CHECK "scripts/compare_spheric.py out/spheric_test2_coarse out/spheric_test2_coarse --until 1.0 --check-coarse --p1-peak-band 11800 34000 --p1-arrival-window 0.432 0.446")
+  CHECK "scripts/compare_spheric.py out/spheric_test2_coarse out/spheric_test2_coarse --until 1.0 --check-coarse --p1-peak-band 14700 28200 --p1-arrival-window 0.410 0.449")
 # MPS-HS-HL (the standard gradient) with the collisions and its own term beside the surface in the PPE (Scheme/Standard
 # Offset In PPE, doc/theory.md): without the term 4 of 8 round-off variants blow up by 0.92 s (the MPS-HS-HL
 # runs above stop at 0.55 s for that reason); with it 8 of 8 and 5 of 5 perturbed starts reach 1.0 s with no
-# particle faster than 6.5 m/s. Windows by the rule above from its five perturbed starts (TAG=stdterm bash
+# particle faster than 6.5 m/s (measured on the reservoir before the scene fix). Windows by the rule above from
+# its unperturbed start and five perturbed starts on the fixed reservoir (TAG=stdterm-fixed bash
 # scripts/spheric_ensemble.sh mps-hs-hl 5 coarse --set Scheme/Collision/Enabled=true --set "Scheme/Standard Offset
-# In PPE=true": peaks 15.51-26.25 kPa, std 4.68 -> 10.8-30.9 kPa; first impact 0.440-0.453 s, std 0.0051 ->
-# 0.425-0.468 s); the eight round-off variants (19.8-29.0 kPa, 0.454-0.458 s) lie inside.
+# In PPE=true": peaks 14.00-24.74 kPa, std 4.28 -> 9.7-29.0 kPa; first impact 0.437-0.448 s, std 0.0039 ->
+# 0.425-0.460 s).
 mpsflow_case_test(NAME spheric_test2_coarse_standard_offset LABELS verification
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
        --scheme ${schemes}/mps-hs-hl.xml --set Scheme/Collision/Enabled=true "--set" "Scheme/Standard Offset In PPE=true"
        "--set" "Output/Snapshot Interval=0"
-  CHECK "scripts/compare_spheric.py out/spheric_test2_coarse_standard_offset out/spheric_test2_coarse_standard_offset --until 1.0 --check-coarse --p1-peak-band 10800 30900 --p1-arrival-window 0.425 0.468")
+  CHECK "scripts/compare_spheric.py out/spheric_test2_coarse_standard_offset out/spheric_test2_coarse_standard_offset --until 1.0 --check-coarse --p1-peak-band 9700 29000 --p1-arrival-window 0.425 0.460")
 
 # The benchmark harness, on a matrix small enough for ctest: it must score the runs against the finest one (the
 # reference against itself: 0) and produce its CSV (no wall time asserted).
@@ -551,7 +551,7 @@ mpsflow_mpi_case_test(NAME mpi_spheric_test2_coarse RANKS 1 2 3
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
        "--set" "Output/Snapshot Interval=0.25"
   SAME_ARGS --steps 150 --count-steps 150
-  CHECK "scripts/compare_spheric.py @RUN@ @RUN@ --until 1.0 --check-coarse --p1-peak-band 11800 34000 --p1-arrival-window 0.432 0.446")
+  CHECK "scripts/compare_spheric.py @RUN@ @RUN@ --until 1.0 --check-coarse --p1-peak-band 14700 28200 --p1-arrival-window 0.410 0.449")
 
 # Verlet lists on 1 and 2 ranks (the 3D excited tank, 50 steps, skin 0.5 d0): every step's lists checked against
 # brute force on every rank (Neighbor Search/Verify Lists; between rebuilds the ghosts stay and only their motion
