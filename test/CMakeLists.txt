@@ -553,6 +553,14 @@ mpsflow_mpi_case_test(NAME mpi_spheric_test2_coarse RANKS 1 2 3
   SAME_ARGS --steps 150 --count-steps 150
   CHECK "scripts/compare_spheric.py @RUN@ @RUN@ --until 1.0 --check-coarse --p1-peak-band 14700 28200 --p1-arrival-window 0.410 0.449")
 
+# Free Surface Pressure = gradient on 1 and 2 ranks: its value reads the neighbours' last pressure, ghosts'
+# included; the release check of release_2d_gradient on each, and the two runs the same over their 40 steps.
+mpsflow_mpi_case_test(NAME mpi_release_gradient RANKS 1 2 TIMEOUT 300
+  ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/column-2d.xml "--set" "Scheme/Free Surface Pressure=gradient"
+       "--set" "Time/Maximum Steps=40" "--set" "Output/Snapshot Interval=0.0005"
+  SAME_ARGS --steps 40
+  CHECK "scripts/release_acceleration.py @RUN@ --step 6 --min-face-ratio 0.95 --max-face-ratio 1.05 --max-rms 0.025 --max-interior-rms 0.02")
+
 # Verlet lists on 1 and 2 ranks (the 3D excited tank, 50 steps, skin 0.5 d0): every step's lists checked against
 # brute force on every rank (Neighbor Search/Verify Lists; between rebuilds the ghosts stay and only their motion
 # is refreshed), most steps reuse their candidates, and 2 ranks give 1 rank's probes.
@@ -662,6 +670,15 @@ add_test(NAME restart_equivalence_verlet
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(restart_equivalence_verlet PROPERTIES LABELS "unit;restart" ENVIRONMENT "${MPSFLOW_TEST_ENV}"
                      TIMEOUT 600 PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
+# Free Surface Pressure = gradient reads the last step's pressure (doc/theory.md): the 2D column, 20 + restart + 20
+# steps against 40 straight, bitwise (the checkpoint holds p); and on 2 ranks, whose ghosts carry it, the same run
+# as on 1 (mpi_release_gradient below).
+add_test(NAME restart_equivalence_gradient_surface
+         COMMAND bash ${restart_eq} $<TARGET_FILE:mpsflow> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/out/restart_gradient_surface 40 20 0 1 1
+                 ${CMAKE_SOURCE_DIR}/input/dambreak/column-2d.xml --set "Scheme/Free Surface Pressure=gradient"
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(restart_equivalence_gradient_surface PROPERTIES LABELS "unit;restart" ENVIRONMENT "${MPSFLOW_TEST_ENV}"
+                     TIMEOUT 300 PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
 # Preconditioner Reuse: the restarted run has no kept hierarchy and builds one at its first step, where the straight
 # run (no checkpoint there) reuses its own: the same run to the PPE tolerance, not bitwise (measured: p within
 # 1.1e-6 Pa of 1.7 kPa; asserted 1e-5 of each field's scale). With a checkpoint at the same step in both runs
