@@ -35,9 +35,14 @@ def run_case(args, case, scheme, d0, preset, tol, outdir):
         cmd = [args.mpsflow, os.path.join(ROOT, "input/hydrostatic/excited-tank-3d.xml"), "--set", "Time/End Time=0.245"]
     else:
         cmd = [args.mpsflow, os.path.join(ROOT, "input/dambreak/spheric-test2.xml"), "--overlay",
-               os.path.join(ROOT, "input/dambreak/coarse.xml"), "--set", "Scheme/Collision/Enabled=true"]
-    cmd += ["--scheme", os.path.join(ROOT, "input/schemes/%s.xml" % scheme),
-            "--solver", os.path.join(ROOT, "input/solvers/%s.xml" % preset),
+               os.path.join(ROOT, "input/dambreak/coarse.xml")]
+    cmd += ["--scheme", os.path.join(ROOT, "input/schemes/%s.xml" % scheme)]
+    if case == "dambreak":
+        # After the scheme file (later entries win): the collisions and the gradient's own term in the PPE, as the
+        # case and its coarse ctests run them; the scheme files alone blow up after the box impact (doc/validation.md)
+        cmd += ["--set", "Scheme/Collision/Enabled=true", "--set",
+                "Scheme/%s Offset In PPE=true" % ("CMPS" if scheme.startswith("cmps") else "Standard")]
+    cmd += ["--solver", os.path.join(ROOT, "input/solvers/%s.xml" % preset),
             "--set", "Scene/Particle Spacing=%g" % d0,
             "--set", "Linear Solver/Solver Parameters/Convergence Tolerance=%g" % tol,
             "--set", "Output/Snapshot Interval=0", "--set", "Output/Progress Interval=1000",
