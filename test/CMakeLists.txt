@@ -212,7 +212,7 @@ mpsflow_case_test(NAME gate_dam_break_2d LABELS verification TIMEOUT 300
 # (Free Surface Pressure = gradient) the face layer gets 1.02 (2D) / 1.01 (3D) of the exact a_s (measured;
 # asserted 0.95-1.05) and the whole column is within 1.7 % / 2.9 % of g (asserted 2.5 % / 4 %); with the paper's
 # p = 0 the face gets 0.76 / 0.81 (asserted below 0.85: the cut support's half gradient, which the check must see).
-# Inside, every rule is within 1 % of g (asserted 2 %): the coarse 3D reservoir was at 51 % of g before its back
+# Inside, every rule is within 1.1 % of g (asserted 2 %): the coarse 3D reservoir was at 51 % of g before its back
 # wall was put one spacing from the water (a tank of 80.5 d0; test_scene.cpp).
 foreach(rule gradient zero)
   if(rule STREQUAL gradient)
