@@ -2,7 +2,8 @@
 # The release of a water column against potential flow (doc/validation.md, "The release"): the 2D column
 # (input/dambreak/column-2d.xml) and SPHERIC Test 2's reservoir (coarse, d0 = 0.04 m, and the case's 0.02 m),
 # STEPS steps from rest with a snapshot at every step, under each free-surface rule, then
-# scripts/release_acceleration.py at step 1 and at the last step. About 30 s here (d0 = 0.02 m: 1 minute more).
+# scripts/release_acceleration.py at step 1 and at the last step. About 4 minutes here, most of it the exact
+# series at the 176,646 particles of d0 = 0.02 m.
 #   bash scripts/release.sh [STEPS] [RULES...]     (default: 6 zero hydrostatic gradient)
 set -euo pipefail
 cd "$(dirname "$0")/.."

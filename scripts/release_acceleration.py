@@ -81,9 +81,11 @@ def main():
     a = (now["velocity"][fluid] - before["velocity"][fluid]) / dt
     z = x0[:, dim - 1]
     # the back wall: the tank wall the block touches along x; s runs from it to the face
-    toward = 1.0 if abs(lo[0] - tank_lo[0]) < 1e-9 else -1.0
-    if toward > 0 and abs(hi[0] - tank_hi[0]) < 1e-9:
-        sys.exit("release_acceleration: the water block touches both x walls: no face")
+    at_low, at_high = abs(lo[0] - tank_lo[0]) < 1e-9, abs(hi[0] - tank_hi[0]) < 1e-9
+    if at_low == at_high:
+        sys.exit("release_acceleration: the water block must touch exactly one x wall of the tank (its back), "
+                 "the other side being its face")
+    toward = 1.0 if at_low else -1.0
     xs = x0[:, 0]
     s = xs - xs.min() + 0.5 * d0 if toward > 0 else xs.max() - xs + 0.5 * d0
     L = s.max() + 0.5 * d0

@@ -796,6 +796,17 @@ void cmps_reference_on_the_surface() {
   }
 }
 
+/// The lattice particle at x_0 = side, z = height, its other axes 0 (positions on the host); -1 where none.
+template <int D, class X>
+int lattice_particle_at(const X& hx, double side, double height) {
+  for (int i = 0; i < int(hx.extent(0)); ++i) {
+    bool ok = std::abs(hx(i, 0) - side) < 1e-9 && std::abs(hx(i, D - 1) - height) < 1e-9;
+    for (int k = 1; k + 1 < D; ++k) ok = ok && std::abs(hx(i, k)) < 1e-9;
+    if (ok) return i;
+  }
+  return -1;
+}
+
 /// A lattice cube of fluid; gravity -z. Dirichlet values from Operators::surface_dirichlet_pressure, then the CMPS
 /// gradient of the hydrostatic field whose surface lies d0/2 above the top row, at the top-centre particle.
 template <int D>
@@ -806,14 +817,7 @@ void surface_dirichlet_value() {
   const NeighborList nl = search.build(L.ps, 2.1 * d0);
   const int n = L.ps.size();
   auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.ps.x);
-  auto find = [&](double side, double height) {  // the particle at x_0 = side, z = height, other axes 0
-    for (int i = 0; i < n; ++i) {
-      bool ok = std::abs(hx(i, 0) - side) < 1e-9 && std::abs(hx(i, D - 1) - height) < 1e-9;
-      for (int k = 1; k + 1 < D; ++k) ok = ok && std::abs(hx(i, k)) < 1e-9;
-      if (ok) return i;
-    }
-    return -1;
-  };
+  auto find = [&](double side, double height) { return lattice_particle_at<D>(hx, side, height); };
   const double top = 4 * d0;
   const int surface = find(0.0, top), bottom = find(0.0, -top), side = find(-top, 0.0), inside = find(0.0, 0.0);
   double accel[D] = {};
@@ -874,14 +878,7 @@ void surface_gradient_value() {
   const NeighborList nl = search.build(L.ps, 2.1 * d0);
   const int n = L.ps.size();
   auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.ps.x);
-  auto find = [&](double side, double height) {
-    for (int i = 0; i < n; ++i) {
-      bool ok = std::abs(hx(i, 0) - side) < 1e-9 && std::abs(hx(i, D - 1) - height) < 1e-9;
-      for (int k = 1; k + 1 < D; ++k) ok = ok && std::abs(hx(i, k)) < 1e-9;
-      if (ok) return i;
-    }
-    return -1;
-  };
+  auto find = [&](double side, double height) { return lattice_particle_at<D>(hx, side, height); };
   const double top = 4 * d0;
   const int surface = find(0.0, top), bottom = find(0.0, -top), side = find(top, 0.0), inside = find(0.0, 0.0);
   const std::string dim = std::to_string(D) + "D";

@@ -474,7 +474,7 @@ void Simulation<D>::Impl::advance(double dt) {
   // found (rarely) is pinned and the system assembled again, which the pinning's timer and region count.
   phase.enter("mpsflow::step::ppe_assembly");
   const LaplacianCoefficient a_of = ops->laplacian_coefficient();
-  View<double*> surface_value;  // Free Surface Pressure = hydrostatic: the Dirichlet particles' own p
+  View<double*> surface_value;  // Free Surface Pressure = hydrostatic or gradient: the Dirichlet particles' own p
   if (scheme.surface_pressure_hydrostatic || scheme.surface_pressure_gradient) {
     surface_value = surface_value_buffer.filled(n, 0.0);
     if (scheme.surface_pressure_hydrostatic)
