@@ -457,6 +457,21 @@ set_tests_properties(input_rejects_unknown_muelu_parameter PROPERTIES LABELS uni
 mpsflow_case_test(NAME spheric_test2_coarse LABELS verification
   ARGS ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml
   CHECK "scripts/compare_spheric.py out/spheric_test2_coarse out/spheric_test2_coarse --until 1.0 --check-coarse --p1-peak-band 14700 28200 --p1-arrival-window 0.410 0.449")
+# The isolated-cluster search runs only where PressurePoisson::cluster_tops finds a row that could top a cluster
+# touching no Dirichlet particle (issue 13). ctest runs every case with MPSFLOW_TEST_CLUSTER_SKIP=1, under which
+# each run searches anyway and stops where the search pins a cluster the proof had ruled out; these checks read
+# the runs' steps.csv: the skip must happen in at least 90 % of the steps (measured: the coarse dam break 97.7 %,
+# the 2D column 99.2 %, the 3D tank at rest 100 %), and a closed, full 2D tank (one cluster, no free surface:
+# pinned at every step) must search and pin at every one of its 20 steps.
+foreach(run spheric_test2_coarse dam_break_2d still_water_3d_2s)
+  add_test(NAME ${run}_cluster_skip COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_cluster_skip.py
+           out/${run} --min-skipped 0.9 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(${run}_cluster_skip PROPERTIES FIXTURES_REQUIRED ${run} LABELS verification)
+endforeach()
+mpsflow_case_test(NAME cluster_search_closed_tank LABELS unit TIMEOUT 120
+  ARGS ${tank2} --set Scene/Gravity/Type=constant "--set" "Scene/Tank/Open Top=false"
+       "--set" "Scene/Water/Upper Corner={0.18, 0.18}" "--set" "Time/Maximum Steps=20" "--set" "Output/Snapshot Interval=0"
+  CHECK "test/scripts/check_cluster_skip.py out/cluster_search_closed_tank --min-skipped 0 --pins-every-step")
 # MPS-HS-HL (the standard gradient) with the collisions and its own term beside the surface in the PPE (Scheme/Standard
 # Offset In PPE, doc/theory.md): without the term 4 of 8 round-off variants blow up by 0.92 s (the MPS-HS-HL
 # runs above stop at 0.55 s for that reason); with it 8 of 8 and 5 of 5 perturbed starts reach 1.0 s with no

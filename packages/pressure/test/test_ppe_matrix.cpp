@@ -186,6 +186,35 @@ void fragmented_clusters(double excluded_share) {
   test::check(pinned > 5, what + ": the thinning leaves several isolated clusters (" + std::to_string(pinned) + ")");
   test::check(pinned_sys == pinned && same_roles(role, role_sys),
               what + ": the search on the assembled system pins exactly the reference's particles");
+  // The skip's proof: each isolated cluster's highest member is a row that touches no Dirichlet particle and
+  // couples to nothing higher, so cluster_tops marks it. Checked cluster by cluster against the search's labels.
+  const int m = before.num_unknowns;
+  View<int*> top("top", m), label("label", m);
+  const long long tops = PressurePoisson<D>::cluster_tops(before, ps, MPI_COMM_WORLD, top);
+  PressurePoisson<D>::label_csr_clusters(before.A, m, m, label);
+  auto ht = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), top);
+  auto hl = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), label);
+  auto htouch = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), before.touches_dirichlet);
+  auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), before.particle_of_row);
+  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
+  std::map<int, int> highest;       // per cluster label: its highest row
+  std::map<int, bool> anchored;     // per cluster label: some row touches a Dirichlet particle
+  for (int r = 0; r < m; ++r) {
+    const int l = hl(r);
+    anchored[l] = anchored[l] || htouch(r);
+    if (!highest.count(l) || hx(hp(r), D - 1) > hx(hp(highest[l]), D - 1)) highest[l] = r;
+  }
+  int isolated = 0, topped = 0;
+  for (const auto& [l, r] : highest)
+    if (!anchored[l]) {
+      ++isolated;
+      topped += ht(r);
+    }
+  std::cout << "  " << what << ": " << tops << " candidate rows; " << topped << " of the " << isolated
+            << " isolated clusters' highest rows among them\n";
+  test::check(isolated == pinned && topped == isolated,
+              what + ": cluster_tops marks the highest row of every isolated cluster (" + std::to_string(topped) +
+                  " of " + std::to_string(isolated) + ")");
 }
 
 template <int D>
@@ -222,6 +251,16 @@ void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
     test::check(pinned_sys == pinned && same_roles(role, role_sys),
                 what + ": the search on the assembled system pins the reference's particles (" +
                     std::to_string(pinned_sys) + " cluster(s))");
+    // The search's skip (cluster_tops = 0) must not hide the closed tank's cluster, and must happen in the
+    // open one, where the water's every unknown has an unknown or its Dirichlet surface above it (with walls
+    // in the PPE too: their top layer is Dirichlet).
+    const long long tops = PressurePoisson<D>::cluster_tops(before, ps, MPI_COMM_WORLD);
+    std::cout << "  " << what << ": " << tops << " row(s) that could top an isolated cluster\n";
+    if (closed_and_full)
+      test::check(tops > 0, what + ": cluster_tops finds the cluster's top (the search runs)");
+    else
+      test::check(tops == 0, what + ": cluster_tops = 0 (the search is skipped)");
+    test::check(tops >= pinned_sys, what + ": at least one candidate row per pinned cluster");
   }
   PressureSystem sys = PressurePoisson<D>::assemble(ps, nl, a, role, rhs);
   const HostCsr h = to_host(sys.A);

@@ -36,7 +36,8 @@ struct PressureSystem {
   int pinned_clusters = 0;       ///< clusters with no Dirichlet particle, each pinned at one particle
   int cluster_rounds = 0;        ///< rounds of the cluster search's cross-rank merge (1 on one rank)
   int cluster_sweeps = 0;        ///< passes over the entries of the system's cluster search (this rank's; its
-                                 ///< union-find takes one)
+                                 ///< union-find takes one; 0 where cluster_tops proved it could find nothing)
+  long long cluster_tops = 0;    ///< rows over all ranks that could top an isolated cluster (cluster_tops)
   View<double*> dirichlet_value;  ///< per particle, p of a Dirichlet particle; empty: every Dirichlet p is 0
 };
 
@@ -530,6 +531,42 @@ class PressurePoisson {
     int all = 0;
     MPI_Allreduce(&pinned, &all, 1, MPI_INT, MPI_SUM, comm);
     if (rounds_out) *rounds_out = rounds;
+    return all;
+  }
+
+  /// Whether the cluster search can find anything: the rows over all ranks that could be the highest member
+  /// (largest last coordinate, the vertical) of a cluster touching no Dirichlet particle, i.e. rows that touch
+  /// no Dirichlet particle and couple to no column higher up. 0 proves that there is no such cluster, and the
+  /// run skips the search: a cluster C of unknowns that touches no Dirichlet particle is closed under the
+  /// couplings, so its highest member's coupled columns all lie in C, none higher, and that member's row is
+  /// counted here (on its owner, whose row holds every coupling, ghosts included). Any axis would do; the
+  /// vertical counts nearly nothing in an open tank, where what lies above the water is its Dirichlet surface.
+  /// The scan of a row starts at its highest column: particles are in cell order, the vertical slowest, so in
+  /// the bulk the first column read is already higher. One pass over a few entries a row, no atomics.
+  /// `top` (tests; optional, one entry per row): 1 at the rows counted, 0 elsewhere.
+  static long long cluster_tops(const PressureSystem& sys, const ParticleSet<D>& ps, MPI_Comm comm,
+                                const View<int*>& top = View<int*>()) {
+    const auto row_ptr = sys.A.row_ptr;
+    const auto col = sys.A.col_ind;
+    const auto particle_of = sys.particle_of_row;
+    const auto touches = sys.touches_dirichlet;
+    const auto x = ps.x;
+    const bool mark = top.extent(0) > 0;
+    long long tops = 0;
+    Kokkos::parallel_reduce(
+        "mpsflow::PPE::cluster_tops", RangePolicy(0, sys.num_unknowns),
+        KOKKOS_LAMBDA(const int r, long long& c) {
+          if (mark) top(r) = 0;
+          if (touches(r)) return;
+          const double z = x(particle_of(r), D - 1);
+          for (size_t k = row_ptr(r + 1); k > row_ptr(r); --k)
+            if (x(particle_of(col(k - 1)), D - 1) > z) return;
+          if (mark) top(r) = 1;
+          ++c;
+        },
+        tops);
+    long long all = 0;
+    MPI_Allreduce(&tops, &all, 1, MPI_LONG_LONG, MPI_SUM, comm);
     return all;
   }
 

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
@@ -506,10 +507,20 @@ void Simulation<D>::Impl::advance(double dt) {
   PressureSystem sys = assemble();
   timers.charge(Component::Assembly);
   phase.enter("mpsflow::step::ppe_pinning");
-  int rounds = 0, sweeps = 0;
-  // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
-  const int pinned = PressurePoisson<D>::pin_isolated_clusters_of_system(
-      sys, ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds, &sweeps, &ppe_workspace);
+  int rounds = 0, sweeps = 0, pinned = 0;
+  // The search runs only where it can find something: no row that could top an isolated cluster proves there
+  // is none (PressurePoisson::cluster_tops). MPSFLOW_TEST_CLUSTER_SKIP=1 (tests) searches anyway and stops the
+  // run where the proof would have been wrong.
+  const long long tops = PressurePoisson<D>::cluster_tops(sys, ps, mpi);
+  static const bool check_skip = std::getenv("MPSFLOW_TEST_CLUSTER_SKIP") != nullptr;
+  if (tops > 0 || check_skip) {
+    // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
+    pinned = PressurePoisson<D>::pin_isolated_clusters_of_system(
+        sys, ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds, &sweeps, &ppe_workspace);
+    if (tops == 0 && pinned > 0)  // pinned and tops are global: every rank throws
+      throw std::logic_error("MPSFLOW_TEST_CLUSTER_SKIP: at step " + std::to_string(step + 1) + " the search pinned " +
+                             std::to_string(pinned) + " cluster(s) where cluster_tops found no row to top one");
+  }
   if (pinned > 0) {
     if (nranks > 1) domain->refresh(ps, role);  // the pinned particle's ghosts are Dirichlet too
     sys = assemble();  // in the same buffers: the first system is not read again
@@ -518,6 +529,7 @@ void Simulation<D>::Impl::advance(double dt) {
   sys.pinned_clusters = pinned;
   sys.cluster_rounds = rounds;
   sys.cluster_sweeps = sweeps;
+  sys.cluster_tops = tops;
   phase.enter("mpsflow::step::ppe_solve");  // Tpetra matrix, Ifpack2 set-up, Belos iterations
   if (linear_solver->wants_row_ids()) {  // each row's particle id: what lets a preconditioner serve later steps
     const int rows = int(sys.A.num_rows());
