@@ -38,6 +38,9 @@ def main():
     ap.add_argument("--max-rms-speed", type=float, default=None)
     ap.add_argument("--until", type=float, default=None, help="the run must have completed to this time [s]")
     ap.add_argument("--no-loss", action="store_true", help="no fluid particle may be lost")
+    ap.add_argument("--closed", action="store_true",
+                    help="a closed, full tank: its pressure is fixed only up to a constant (the PPE's pinned "
+                         "particle sets it), so the error is measured about its mean, which is printed")
     args = ap.parse_args()
     prm = parameters(args.run + "/parameters.xml")
     dim = int(prm["Dimension"])
@@ -70,6 +73,10 @@ def main():
     print("fluid top z %.4f -> %.4f m; mean number density below the skin %.3f n0 (n0 = %.4f)"
           % (z_start.max(), z.max(), nd[fluid][deep].mean() / n0, n0))
     err = (p[fluid][deep] - rho * g * (h - z[deep])) / (rho * g * h)
+    if args.closed:
+        print("closed tank: the pressure's mean offset from rho g (h - z), taken out: %.1f Pa (%.4f rho g h)"
+              % (err.mean() * rho * g * h, err.mean()))
+        err = err - err.mean()
     rms = float(np.sqrt(np.mean(err ** 2)))
     worst = float(np.max(np.abs(err)))
     speeds = np.linalg.norm(u[fluid], axis=1) / math.sqrt(g * h)

@@ -461,17 +461,33 @@ mpsflow_case_test(NAME spheric_test2_coarse LABELS verification
 # touching no Dirichlet particle (issue 13). ctest runs every case with MPSFLOW_TEST_CLUSTER_SKIP=1, under which
 # each run searches anyway and stops where the search pins a cluster the proof had ruled out; these checks read
 # the runs' steps.csv: the skip must happen in at least 90 % of the steps (measured: the coarse dam break 97.7 %,
-# the 2D column 99.2 %, the 3D tank at rest 100 %), and a closed, full 2D tank (one cluster, no free surface:
-# pinned at every step) must search and pin at every one of its 20 steps.
+# the 2D column 99.2 %, the 3D tank at rest 100 %); the closed tanks below must pin wherever nothing else is Dirichlet.
 foreach(run spheric_test2_coarse dam_break_2d still_water_3d_2s)
   add_test(NAME ${run}_cluster_skip COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_cluster_skip.py
            out/${run} --min-skipped 0.9 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   set_tests_properties(${run}_cluster_skip PROPERTIES FIXTURES_REQUIRED ${run} LABELS verification)
 endforeach()
-mpsflow_case_test(NAME cluster_search_closed_tank LABELS unit TIMEOUT 120
+# Still water in a closed, full tank (no free surface: one cluster, pinned at every step at its highest particle,
+# with the cluster's mean source taken out; PressurePoisson::pin_keys and remove_cluster_means). Pinned at its
+# lowest id with the whole source there, as before, the 2D tank blew up at t = 0.03 s (its pressure negative
+# everywhere, which CMPS reads as 0). Measured with the fix: 2D 10 s, 3D 2 s, no particle lost, the pressure
+# hydrostatic from the pinned top to 7-9 Pa (taken out by --closed) and 1-2 Pa RMS about that; the 3D tank
+# blows up at 4.57 s (doc/validation.md, "A closed, full tank"). Each run must also have pinned at every step
+# where nothing else is Dirichlet (check_cluster_skip.py --pins-where-needed; after about 3 s the 2D tank's
+# surface rule finds 2 particles under the lid in some steps: 7,007 of its 10,000 steps pin).
+mpsflow_case_test(NAME still_water_closed_2d LABELS verification TIMEOUT 600
   ARGS ${tank2} --set Scene/Gravity/Type=constant "--set" "Scene/Tank/Open Top=false"
-       "--set" "Scene/Water/Upper Corner={0.18, 0.18}" "--set" "Time/Maximum Steps=20" "--set" "Output/Snapshot Interval=0"
-  CHECK "test/scripts/check_cluster_skip.py out/cluster_search_closed_tank --min-skipped 0 --pins-every-step")
+       "--set" "Scene/Water/Upper Corner={0.18, 0.18}" "--set" "Time/End Time=10" "--set" "Output/Snapshot Interval=1"
+  CHECK "scripts/check_rest.py out/still_water_closed_2d --closed --until 10 --no-loss --max-rms-speed 0.005 --max-rms 0.02")
+mpsflow_case_test(NAME still_water_closed_3d LABELS verification TIMEOUT 900
+  ARGS ${tank3} --set Scene/Gravity/Type=constant "--set" "Scene/Tank/Open Top=false"
+       "--set" "Scene/Water/Upper Corner={0.18, 0.18, 0.18}" "--set" "Time/End Time=2" "--set" "Output/Snapshot Interval=1"
+  CHECK "scripts/check_rest.py out/still_water_closed_3d --closed --until 2 --no-loss --max-rms-speed 0.005 --max-rms 0.02")
+foreach(run still_water_closed_2d still_water_closed_3d)
+  add_test(NAME ${run}_cluster_pins COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_cluster_skip.py
+           out/${run} --min-skipped 0 --pins-where-needed WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(${run}_cluster_pins PROPERTIES FIXTURES_REQUIRED ${run} LABELS verification)
+endforeach()
 # MPS-HS-HL (the standard gradient) with the collisions and its own term beside the surface in the PPE (Scheme/Standard
 # Offset In PPE, doc/theory.md): without the term 4 of 8 round-off variants blow up by 0.92 s (the MPS-HS-HL
 # runs above stop at 0.55 s for that reason); with it 8 of 8 and 5 of 5 perturbed starts reach 1.0 s with no
@@ -567,6 +583,14 @@ mpsflow_mpi_case_test(NAME mpi_spheric_test2_coarse RANKS 1 2 3
        "--set" "Output/Snapshot Interval=0.25"
   SAME_ARGS --steps 150 --count-steps 150
   CHECK "scripts/compare_spheric.py @RUN@ @RUN@ --until 1.0 --check-coarse --p1-peak-band 14700 28200 --p1-arrival-window 0.410 0.449")
+
+# The closed, full 2D tank (still_water_closed_2d) on 1 and 2 ranks: its one cluster spans both, so its highest
+# particle and its mean source are found across ranks (PressurePoisson::pin_keys, remove_cluster_means); the
+# two runs the same over the first 50 steps.
+mpsflow_mpi_case_test(NAME mpi_still_water_closed_2d RANKS 1 2 TIMEOUT 300
+  ARGS ${tank2} --set Scene/Gravity/Type=constant "--set" "Scene/Tank/Open Top=false"
+       "--set" "Scene/Water/Upper Corner={0.18, 0.18}" "--set" "Time/End Time=2" "--set" "Output/Snapshot Interval=1"
+  CHECK "scripts/check_rest.py @RUN@ --closed --until 2 --no-loss --max-rms-speed 0.005 --max-rms 0.02")
 
 # Free Surface Pressure = gradient on 1 and 2 ranks: its value reads the neighbours' last pressure, ghosts'
 # included; the release check of release_2d_gradient on each, and the two runs the same over their 40 steps.

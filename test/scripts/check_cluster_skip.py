@@ -6,10 +6,11 @@ skips the search there. Checks that the skip happens in at least --min-skipped o
 never proves anything would pass every other test), and that no step pinned a cluster where cluster_tops was
 0 (under MPSFLOW_TEST_CLUSTER_SKIP=1, as ctest runs, the run searches anyway and would have stopped there).
 
-    check_cluster_skip.py RUN [--min-skipped 0.9] [--pins-every-step]
+    check_cluster_skip.py RUN [--min-skipped 0.9] [--pins-where-needed]
 
---pins-every-step: a scene with an isolated cluster at every step (a closed, full tank): every step must have
-searched and pinned, i.e. the proof never skipped a step it could not.
+--pins-where-needed: a scene whose fluid is one isolated cluster (a closed, full tank): every step with no
+Dirichlet particle but its pins (dirichlet = pinned_clusters, i.e. none by the surface rule) must have searched
+and pinned, or its matrix would be singular; and some step must have.
 """
 import argparse
 import csv
@@ -21,7 +22,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run")
     ap.add_argument("--min-skipped", type=float, default=0.9, help="least share of steps with cluster_tops = 0")
-    ap.add_argument("--pins-every-step", action="store_true", help="every step must pin a cluster")
+    ap.add_argument("--pins-where-needed", action="store_true",
+                    help="every step with no Dirichlet particle but its pins must have pinned one")
     a = ap.parse_args()
     path = os.path.join(a.run, "steps.csv")
     rows = list(csv.DictReader(open(path)))
@@ -42,9 +44,14 @@ def main():
     if share < a.min_skipped:
         print(f"FAIL: the search skipped in {share:.1%} of the steps, below {a.min_skipped:.0%}")
         ok = False
-    if a.pins_every_step and with_pins != len(rows):
-        print(f"FAIL: clusters pinned in {with_pins} of {len(rows)} steps, expected every step")
-        ok = False
+    if a.pins_where_needed:
+        needed = [int(r["step"]) for r in rows if int(r["dirichlet"]) == int(r["pinned_clusters"])]
+        unpinned = [int(r["step"]) for r in rows
+                    if int(r["dirichlet"]) == int(r["pinned_clusters"]) and int(r["pinned_clusters"]) == 0]
+        print(f"steps with no Dirichlet particle but the pins: {len(needed)}")
+        if unpinned or with_pins == 0:
+            print(f"FAIL: no pin where one was needed (steps {unpinned[:10]}) or none at all")
+            ok = False
     print("PASS" if ok else "FAIL")
     return 0 if ok else 1
 

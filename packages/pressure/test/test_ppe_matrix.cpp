@@ -204,12 +204,21 @@ void fragmented_clusters(double excluded_share) {
     anchored[l] = anchored[l] || htouch(r);
     if (!highest.count(l) || hx(hp(r), D - 1) > hx(hp(highest[l]), D - 1)) highest[l] = r;
   }
-  int isolated = 0, topped = 0;
+  int isolated = 0, topped = 0, pinned_highest = 0;
+  auto hrole = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role_sys);  // after the system's pins
+  std::map<int, double> pin_height;  // per cluster: the height of the particle the search pinned
+  for (int r = 0; r < m; ++r)
+    if (hrole(hp(r)) == role_id(PressureRole::Dirichlet)) pin_height[hl(r)] = hx(hp(r), D - 1);
   for (const auto& [l, r] : highest)
     if (!anchored[l]) {
       ++isolated;
       topped += ht(r);
+      pinned_highest += pin_height.count(l) && pin_height[l] == hx(hp(r), D - 1);
     }
+  // The pin is each isolated cluster's highest particle (PressurePoisson::pin_keys), so that its pressure is
+  // that of a free surface there and not negative (a pin at the bottom left a closed full tank with no pressure).
+  test::check(pinned_highest == isolated, what + ": each isolated cluster is pinned at its highest particle (" +
+                                              std::to_string(pinned_highest) + " of " + std::to_string(isolated) + ")");
   std::cout << "  " << what << ": " << tops << " candidate rows; " << topped << " of the " << isolated
             << " isolated clusters' highest rows among them\n";
   test::check(isolated == pinned && topped == isolated,

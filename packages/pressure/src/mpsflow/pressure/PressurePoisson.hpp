@@ -6,6 +6,10 @@
 #include <Kokkos_Core.hpp>
 #include <mpi.h>
 
+#include <array>
+#include <cmath>
+#include <map>
+#include <vector>
 #include <stdexcept>
 
 #include "mpsflow/core/LinearAlgebraTypes.hpp"
@@ -18,7 +22,7 @@ namespace mpsflow {
 /// A particle's part in the PPE.
 enum class PressureRole : int {
   Unknown = 0,    ///< a row of the matrix
-  Dirichlet = 1,  ///< p = 0: free surface, or the pinned particle of a cluster with no Dirichlet neighbour
+  Dirichlet = 1,  ///< p = 0: free surface, or the pinned (highest) particle of a cluster with no Dirichlet neighbour
   Excluded = 2    ///< dummy particles: number density only
 };
 KOKKOS_INLINE_FUNCTION constexpr int role_id(PressureRole r) { return static_cast<int>(r); }
@@ -54,6 +58,7 @@ struct PressureWorkspace {
   Scratch<int*> coupled{"mpsflow::PPE::cluster_coupled"};
   Scratch<int*> has_dirichlet{"mpsflow::PPE::cluster_has_dirichlet"};
   Scratch<double*> lowest_id{"mpsflow::PPE::cluster_lowest_id"};
+  Scratch<double*> pin_key{"mpsflow::PPE::cluster_pin_key"};
   Scratch<double*> touch{"mpsflow::PPE::cluster_touch"};
   Scratch<double*> lent_id{"mpsflow::PPE::lent_id"};
   Scratch<double*> lent_touch{"mpsflow::PPE::lent_touch"};
@@ -171,8 +176,50 @@ class PressurePoisson {
     return sweeps;
   }
 
+  /// Which particle of an isolated cluster is pinned (p = 0): its highest (the largest last coordinate; ties,
+  /// to 2^-(52 - B) of the particles' height range, by the lowest id, B the bits of the largest id), as the
+  /// cluster's lowest key. One double a particle, an integer below 2^53 (so exact, and the same on 1 rank as on
+  /// N: the height range and the largest id are over all ranks): levels below the top * 2^B + id.
+  /// Why the highest: the cluster's pressure is fixed only up to a constant, and the pin sets it. A pin at the
+  /// bottom (the lowest id, as before) makes every pressure above it negative: hydrostatic from 0 at the
+  /// floor. CMPS with the surface reference reads max(p, 0) (doc/theory.md), so such a cluster feels no
+  /// pressure at all and falls: a closed, full 2D tank blew up at t = 0.03 s. Pinned at its top, the pressure
+  /// below it is that of a free surface there, p >= 0 at rest, and the same tank holds still for 10 s (ctest
+  /// still_water_closed_*); a droplet pressed on a wall is pinned where its free surface most likely is.
+  static View<double*> pin_keys(const ParticleSet<D>& ps, MPI_Comm comm, PressureWorkspace& w) {
+    const Index n = ps.size();
+    const auto x = ps.x;
+    const auto id = ps.id;
+    double local[3] = {-1e300, -1e300, 0.0}, global[3];  // the highest z, minus the lowest, the largest id
+    Kokkos::parallel_reduce(
+        "mpsflow::PPE::pin_key_top", RangePolicy(0, ps.num_owned),
+        KOKKOS_LAMBDA(const int i, double& m) { m = x(i, D - 1) > m ? x(i, D - 1) : m; }, Kokkos::Max<double>(local[0]));
+    Kokkos::parallel_reduce(
+        "mpsflow::PPE::pin_key_bottom", RangePolicy(0, ps.num_owned),
+        KOKKOS_LAMBDA(const int i, double& m) { m = -x(i, D - 1) > m ? -x(i, D - 1) : m; },
+        Kokkos::Max<double>(local[1]));
+    Kokkos::parallel_reduce(
+        "mpsflow::PPE::pin_key_ids", RangePolicy(0, ps.num_owned),
+        KOKKOS_LAMBDA(const int i, double& m) { m = double(id(i)) > m ? double(id(i)) : m; },
+        Kokkos::Max<double>(local[2]));
+    MPI_Allreduce(local, global, 3, MPI_DOUBLE, MPI_MAX, comm);
+    const double top = global[0], range = global[0] + global[1];
+    int bits = 1;
+    while (bits < 52 && std::ldexp(1.0, bits) <= global[2]) ++bits;
+    const double id_scale = std::ldexp(1.0, bits);
+    const double levels = std::ldexp(1.0, 52 - bits);  // height quanta over the range
+    const double per_metre = range > 0.0 ? levels / range : 0.0;
+    View<double*> key = w.pin_key.get(n);
+    Kokkos::parallel_for("mpsflow::PPE::pin_key", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
+      double below = Kokkos::Experimental::floor((top - x(i, D - 1)) * per_metre);
+      below = below < 0.0 ? 0.0 : (below > levels ? levels : below);  // a ghost beyond the owned range
+      key(i) = below * id_scale + double(id(i));
+    });
+    return key;
+  }
+
   /// Finds the connected clusters of unknowns (coupled by a(r) > 0) and, for each that touches no
-  /// Dirichlet particle, turns its lowest-index particle into a Dirichlet particle (p = 0), which makes
+  /// Dirichlet particle, turns its highest particle (pin_keys) into a Dirichlet particle (p = 0), which makes
   /// the matrix nonsingular and leaves it symmetric. Returns the number of clusters pinned. One rank, pair by
   /// pair from the neighbour list: the reference that pin_isolated_clusters_of_system (the run's search, on
   /// the assembled system) is tested against.
@@ -186,14 +233,18 @@ class PressurePoisson {
     const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
     const int sweeps = label_clusters(ps, nl, a_of, role, label, touches, w);
     View<int*> has_dirichlet = w.has_dirichlet.filled(n, 0);
+    const View<double*> key = pin_keys(ps, MPI_COMM_SELF, w);
+    View<double*> lowest = w.lowest_id.filled(n, 1e300);  // per cluster, at its label: its lowest key
     Kokkos::parallel_for("mpsflow::PPE::cluster_dirichlet", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
-      if (role(i) == U && touches(i)) Kokkos::atomic_fetch_max(&has_dirichlet(label(i)), 1);
+      if (role(i) != U) return;
+      if (touches(i)) Kokkos::atomic_fetch_max(&has_dirichlet(label(i)), 1);
+      Kokkos::atomic_fetch_min(&lowest(label(i)), key(i));
     });
     int pinned = 0;
     Kokkos::parallel_reduce(
         "mpsflow::PPE::cluster_pin", RangePolicy(0, n),
         KOKKOS_LAMBDA(const int i, int& c) {
-          if (role(i) == U && label(i) == i && !has_dirichlet(i)) {
+          if (role(i) == U && !has_dirichlet(label(i)) && key(i) == lowest(label(i))) {
             role(i) = B;
             ++c;
           }
@@ -455,16 +506,26 @@ class PressurePoisson {
   /// ghost column, which has no row here, is labelled too; the result is the lowest column of each component
   /// whatever the thread schedule. On several ranks the components' lowest global id and any
   /// touch are then merged through the ghosts: each owned particle lends its component's pair of values to its ghost copies
-  /// (`refresh`, collective), each component takes the lowest id and any touch among its ghosts' values, and
+  /// (`refresh`, collective), each component takes the lowest key and any touch among its ghosts' values, and
   /// rounds repeat until no rank changes anything (one per rank boundary a cluster crosses, plus one; a coupling of two
   /// particles is a row entry on the rank that owns either, so the merged components are the global ones). A
-  /// cluster that touches no Dirichlet particle is pinned at its lowest-id particle (role := Dirichlet) on that
-  /// particle's owner. Returns the clusters pinned over all ranks; the caller then assembles again (rare: pins
+  /// cluster that touches no Dirichlet particle is pinned at its highest particle (the lowest pin_keys key; role
+  /// := Dirichlet) on that particle's owner. Returns the clusters pinned over all ranks; the caller then assembles again (rare: pins
   /// were needed in 739 of the 1.3 million steps logged under out/ when this was written).
+  ///
+  /// `source` (optional, per particle: the PPE's right-hand side before the Dirichlet terms): each isolated
+  /// cluster's mean source is taken out of its particles' source. Its rows sum to zero (no Dirichlet neighbour:
+  /// the diagonal is the sum of the couplings), so its singular system is solvable only where the source sums to
+  /// zero over the cluster; the pin makes it solvable whatever the sum, by putting the whole sum at the pinned
+  /// particle, a point source that in a closed, full 3D tank drove the pressure to -3.3 kPa around a 0 at the
+  /// pin. With the mean out, the pinned solution solves every row, the pin's too, and the pin only sets the
+  /// constant. (The sum is the whole cluster's compression, which walls all round forbid.) Not with CMPS's term
+  /// in the PPE, whose rows do not sum to zero.
   template <class Refresh>
   static int pin_isolated_clusters_of_system(const PressureSystem& sys, const ParticleSet<D>& ps, View<int*> role,
                                              MPI_Comm comm, const Refresh& refresh, int* rounds_out = nullptr,
-                                             int* sweeps_out = nullptr, PressureWorkspace* ws = nullptr) {
+                                             int* sweeps_out = nullptr, PressureWorkspace* ws = nullptr,
+                                             const View<double*>& source = View<double*>()) {
     PressureWorkspace local;
     PressureWorkspace& w = ws ? *ws : local;
     const Index n = ps.size(), owned = ps.num_owned;
@@ -479,12 +540,12 @@ class PressurePoisson {
     const double none = 1e300;
     View<double*> cl = w.lowest_id.filled(columns, none);  // per component, at its lowest column
     View<double*> ct = w.touch.filled(columns, 0.0);
-    const auto id = ps.id;
+    const View<double*> key = pin_keys(ps, comm, w);  // the pin: each cluster's highest particle
     // Every member of a large cluster writes to one entry: read first, so that the locked updates (and the
     // cache line's trips between threads) are only for values that lower the minimum or set the touch.
     Kokkos::parallel_for("mpsflow::PPE::system_cluster_values", RangePolicy(0, columns), KOKKOS_LAMBDA(const int c) {
       const int l = label(c);
-      const double v = double(id(particle_of(c)));
+      const double v = key(particle_of(c));
       // (a volatile read: Kokkos' atomic_load takes no double; an aligned double load is whole on every target)
       if (v < *static_cast<volatile const double*>(&cl(l))) Kokkos::atomic_fetch_min(&cl(l), v);
       // a ghost's touch is its owner's row's: merged below
@@ -522,7 +583,7 @@ class PressurePoisson {
         "mpsflow::PPE::system_cluster_pin", RangePolicy(0, m),
         KOKKOS_LAMBDA(const int r, int& c) {
           const int i = particle_of(r);
-          if (ct(label(r)) == 0.0 && cl(label(r)) == double(id(i))) {
+          if (ct(label(r)) == 0.0 && cl(label(r)) == key(i)) {
             role(i) = B;
             ++c;
           }
@@ -531,7 +592,56 @@ class PressurePoisson {
     int all = 0;
     MPI_Allreduce(&pinned, &all, 1, MPI_INT, MPI_SUM, comm);
     if (rounds_out) *rounds_out = rounds;
+    if (all > 0 && source.extent(0) > 0) remove_cluster_means(sys, label, cl, ct, comm, source);
     return all;
+  }
+
+  /// The mean source of each isolated cluster out of its particles' source (pin_isolated_clusters_of_system's
+  /// `source`). A cluster's rows may lie on several ranks; after the merge every part knows the cluster's lowest
+  /// key (cl), which names it: each rank sums its rows by local component, all ranks gather the (key, sum,
+  /// count) of their isolated components (few: one per cluster part), and each adds up the parts by key.
+  static void remove_cluster_means(const PressureSystem& sys, const View<int*>& label, const View<double*>& cl,
+                                   const View<double*>& ct, MPI_Comm comm, const View<double*>& source) {
+    const int m = sys.num_unknowns;
+    const auto particle_of = sys.particle_of_row;
+    // (a component with a row has its lowest column among the rows: ghost columns come after them)
+    auto hl = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), label);
+    auto hcl = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cl);
+    auto hct = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ct);
+    auto hsrc = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), source);
+    auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), particle_of);
+    // Host pass (the rows of isolated clusters only; rare): per local component, its cluster's key, sum, count.
+    std::map<int, std::array<double, 3>> parts;  // local label -> {key, sum, count}
+    for (int r = 0; r < m; ++r) {
+      const int l = hl(r);
+      if (hct(l) != 0.0) continue;
+      auto& e = parts[l];
+      e[0] = hcl(l);
+      e[1] += hsrc(hp(r));
+      e[2] += 1.0;
+    }
+    std::vector<double> mine;
+    for (const auto& [l, e] : parts) mine.insert(mine.end(), e.begin(), e.end());
+    int size = 0;
+    MPI_Comm_size(comm, &size);
+    int n_mine = int(mine.size());
+    std::vector<int> counts(size), displs(size, 0);
+    MPI_Allgather(&n_mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+    for (int k = 1; k < size; ++k) displs[k] = displs[k - 1] + counts[k - 1];
+    std::vector<double> every(size_t(displs[size - 1] + counts[size - 1]));
+    MPI_Allgatherv(mine.data(), n_mine, MPI_DOUBLE, every.data(), counts.data(), displs.data(), MPI_DOUBLE, comm);
+    std::map<double, std::array<double, 2>> clusters;  // key -> {sum, count} over all ranks
+    for (size_t k = 0; k + 2 < every.size(); k += 3) {
+      clusters[every[k]][0] += every[k + 1];
+      clusters[every[k]][1] += every[k + 2];
+    }
+    for (int r = 0; r < m; ++r) {
+      const int l = hl(r);
+      if (hct(l) != 0.0) continue;
+      const auto& c = clusters[hcl(l)];
+      hsrc(hp(r)) -= c[0] / c[1];
+    }
+    Kokkos::deep_copy(source, hsrc);
   }
 
   /// Whether the cluster search can find anything: the rows over all ranks that could be the highest member

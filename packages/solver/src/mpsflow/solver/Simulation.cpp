@@ -514,9 +514,13 @@ void Simulation<D>::Impl::advance(double dt) {
   const long long tops = PressurePoisson<D>::cluster_tops(sys, ps, mpi);
   static const bool check_skip = std::getenv("MPSFLOW_TEST_CLUSTER_SKIP") != nullptr;
   if (tops > 0 || check_skip) {
-    // A cluster split over two ranks is one cluster, pinned at its lowest id on 1 rank as on N.
+    // A cluster split over two ranks is one cluster, pinned at its highest particle on 1 rank as on N.
+    // Each pinned cluster's mean source out of its source (the solvability of its pure-Neumann system), except
+    // with a gradient's term in the PPE, whose rows do not sum to zero.
+    const bool zero_row_sums = !scheme.cmps_offset_in_ppe && !scheme.standard_offset_in_ppe;
     pinned = PressurePoisson<D>::pin_isolated_clusters_of_system(
-        sys, ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds, &sweeps, &ppe_workspace);
+        sys, ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds, &sweeps, &ppe_workspace,
+        zero_row_sums ? rhs : View<double*>());
     if (tops == 0 && pinned > 0)  // pinned and tops are global: every rank throws
       throw std::logic_error("MPSFLOW_TEST_CLUSTER_SKIP: at step " + std::to_string(step + 1) + " the search pinned " +
                              std::to_string(pinned) + " cluster(s) where cluster_tops found no row to top one");
