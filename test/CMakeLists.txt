@@ -467,14 +467,16 @@ foreach(run spheric_test2_coarse dam_break_2d still_water_3d_2s)
            out/${run} --min-skipped 0.9 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   set_tests_properties(${run}_cluster_skip PROPERTIES FIXTURES_REQUIRED ${run} LABELS verification)
 endforeach()
-# Still water in a closed, full tank (no free surface: one cluster, pinned at every step at its highest particle,
-# with the cluster's mean source taken out; PressurePoisson::pin_keys and remove_cluster_means). Pinned at its
-# lowest id with the whole source there, as before, the 2D tank blew up at t = 0.03 s (its pressure negative
-# everywhere, which CMPS reads as 0). Measured with the fix: 2D 10 s, 3D 2 s, no particle lost, the pressure
-# hydrostatic from the pinned top to 7-9 Pa (taken out by --closed) and 1-2 Pa RMS about that; the 3D tank
-# blows up at 4.57 s (doc/validation.md, "A closed, full tank"). Each run must also have pinned at every step
-# where nothing else is Dirichlet (check_cluster_skip.py --pins-where-needed; after about 3 s the 2D tank's
-# surface rule finds 2 particles under the lid in some steps: 7,007 of its 10,000 steps pin).
+# Still water in a closed, full tank (no free surface: one cluster, pinned wherever nothing else is Dirichlet, at
+# the lowest id within d0/2 of its top, with the cluster's mean source taken out; PressurePoisson::pin_keys and
+# remove_cluster_means). Pinned at its lowest id with the whole source there, as before, the 2D tank blew up at
+# t = 0.03 s (its pressure negative everywhere, which CMPS reads as 0). Measured with the fix: 2D 10 s, 3D 2 s,
+# no particle lost; at the end the pressure hydrostatic from the top to 18-46 Pa (the level the pin sets, taken
+# out by --closed) and 0.02-0.2 % of rho g h RMS about that, RMS speed 9e-4 / 1.1e-3 sqrt(g h) (largest over the
+# 2D run 7.7e-3). Not still beyond: the 3D tank run on to 5 s completes with a transient of 0.12 sqrt(g h) at
+# t = 4.3 s (doc/validation.md, "A closed, full tank"). Each run must also have pinned at every step where nothing
+# else is Dirichlet (check_cluster_skip.py --pins-where-needed; after about 3 s the 2D tank's surface rule finds
+# 2 particles under the lid in some steps).
 mpsflow_case_test(NAME still_water_closed_2d LABELS verification TIMEOUT 600
   ARGS ${tank2} --set Scene/Gravity/Type=constant "--set" "Scene/Tank/Open Top=false"
        "--set" "Scene/Water/Upper Corner={0.18, 0.18}" "--set" "Time/End Time=10" "--set" "Output/Snapshot Interval=1"

@@ -174,8 +174,9 @@ void fragmented_clusters(double excluded_share) {
   }
   View<double*> rhs("rhs", ps.size());
   const auto a = scene.ops.laplacian_coefficient();
-  View<int*> role_sys("role_sys", ps.size());
+  View<int*> role_sys("role_sys", ps.size()), role0("role0", ps.size());
   Kokkos::deep_copy(role_sys, role);
+  Kokkos::deep_copy(role0, role);
   const int pinned = PressurePoisson<D>::pin_isolated_clusters(ps, nl, a, role);
   const PressureSystem before = PressurePoisson<D>::assemble(ps, nl, a, role_sys, rhs);
   int sweeps = 0;
@@ -219,6 +220,31 @@ void fragmented_clusters(double excluded_share) {
   // that of a free surface there and not negative (a pin at the bottom left a closed full tank with no pressure).
   test::check(pinned_highest == isolated, what + ": each isolated cluster is pinned at its highest particle (" +
                                               std::to_string(pinned_highest) + " of " + std::to_string(isolated) + ")");
+  // With the run's band of d0/2 (bands counted down from the top of all particles): the pin is the lowest id
+  // in the cluster's highest occupied band, so within d0/2 of its top; the same particles for both searches.
+  {
+    const double band = 0.5 * s.d0;
+    View<int*> by_ref("by_ref", ps.size()), by_sys("by_sys", ps.size());
+    Kokkos::deep_copy(by_ref, role0);
+    Kokkos::deep_copy(by_sys, role0);
+    const int pr = PressurePoisson<D>::pin_isolated_clusters(ps, nl, a, by_ref, nullptr, nullptr, band);
+    const int ps_ = PressurePoisson<D>::pin_isolated_clusters_of_system(before, ps, by_sys, MPI_COMM_WORLD,
+                                                                        [](const auto&) {}, nullptr, nullptr, nullptr,
+                                                                        View<double*>(), band);
+    auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), by_sys);
+    int in_band = 0;
+    for (const auto& [l, top] : highest) {
+      if (anchored[l]) continue;
+      const double ztop = hx(hp(top), D - 1);
+      int pin = -1;
+      for (int r = 0; r < m; ++r)
+        if (hl(r) == l && hb(hp(r)) == role_id(PressureRole::Dirichlet)) pin = r;
+      in_band += pin >= 0 && hx(hp(pin), D - 1) > ztop - band;
+    }
+    test::check(pr == pinned && ps_ == pinned && same_roles(by_ref, by_sys) && in_band == isolated,
+                what + ": with a band of d0/2 both searches pin the same particles, each within the band below "
+                       "its cluster's top (" + std::to_string(in_band) + " of " + std::to_string(isolated) + ")");
+  }
   std::cout << "  " << what << ": " << tops << " candidate rows; " << topped << " of the " << isolated
             << " isolated clusters' highest rows among them\n";
   test::check(isolated == pinned && topped == isolated,

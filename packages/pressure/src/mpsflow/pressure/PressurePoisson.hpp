@@ -176,17 +176,21 @@ class PressurePoisson {
     return sweeps;
   }
 
-  /// Which particle of an isolated cluster is pinned (p = 0): its highest (the largest last coordinate; ties,
-  /// to 2^-(52 - B) of the particles' height range, by the lowest id, B the bits of the largest id), as the
-  /// cluster's lowest key. One double a particle, an integer below 2^53 (so exact, and the same on 1 rank as on
-  /// N: the height range and the largest id are over all ranks): levels below the top * 2^B + id.
+  /// Which particle of an isolated cluster is pinned (p = 0): its highest, to `band` (the run: d0/2; the
+  /// lowest id among the cluster's particles in its highest occupied band of heights), as the cluster's lowest
+  /// key. One double a particle, an integer below 2^53 (so exact, and the same on 1 rank as on N: the top and
+  /// the largest id are over all ranks): bands below the top * 2^B + id, B the bits of the largest id; a band
+  /// below range / 2^(52 - B) (0: the finest) is widened to that. Why a band: at rest a layer's particles
+  /// differ in height by round-off, and the highest to the last bit changed from step to step among them; a
+  /// pin that moves about the top layer every step (with the mean source out, it should not matter) let a
+  /// closed, full 3D tank blow up at 4.57 s, a pin that stays held it 5 s.
   /// Why the highest: the cluster's pressure is fixed only up to a constant, and the pin sets it. A pin at the
   /// bottom (the lowest id, as before) makes every pressure above it negative: hydrostatic from 0 at the
   /// floor. CMPS with the surface reference reads max(p, 0) (doc/theory.md), so such a cluster feels no
   /// pressure at all and falls: a closed, full 2D tank blew up at t = 0.03 s. Pinned at its top, the pressure
   /// below it is that of a free surface there, p >= 0 at rest, and the same tank holds still for 10 s (ctest
   /// still_water_closed_*); a droplet pressed on a wall is pinned where its free surface most likely is.
-  static View<double*> pin_keys(const ParticleSet<D>& ps, MPI_Comm comm, PressureWorkspace& w) {
+  static View<double*> pin_keys(const ParticleSet<D>& ps, MPI_Comm comm, PressureWorkspace& w, double band = 0.0) {
     const Index n = ps.size();
     const auto x = ps.x;
     const auto id = ps.id;
@@ -207,8 +211,9 @@ class PressurePoisson {
     int bits = 1;
     while (bits < 52 && std::ldexp(1.0, bits) <= global[2]) ++bits;
     const double id_scale = std::ldexp(1.0, bits);
-    const double levels = std::ldexp(1.0, 52 - bits);  // height quanta over the range
-    const double per_metre = range > 0.0 ? levels / range : 0.0;
+    const double levels = std::ldexp(1.0, 52 - bits);  // the most bands the key holds
+    const double finest = range / levels;
+    const double per_metre = band > finest ? 1.0 / band : (finest > 0.0 ? 1.0 / finest : 0.0);
     View<double*> key = w.pin_key.get(n);
     Kokkos::parallel_for("mpsflow::PPE::pin_key", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       double below = Kokkos::Experimental::floor((top - x(i, D - 1)) * per_metre);
@@ -224,7 +229,8 @@ class PressurePoisson {
   /// pair from the neighbour list: the reference that pin_isolated_clusters_of_system (the run's search, on
   /// the assembled system) is tested against.
   static int pin_isolated_clusters(const ParticleSet<D>& ps, const NeighborList& nl, const LaplacianCoefficient& a_of,
-                                   View<int*> role, int* sweeps_out = nullptr, PressureWorkspace* ws = nullptr) {
+                                   View<int*> role, int* sweeps_out = nullptr, PressureWorkspace* ws = nullptr,
+                                   double band = 0.0) {
     const Index n = ps.size();
     PressureWorkspace local;
     PressureWorkspace& w = ws ? *ws : local;
@@ -233,7 +239,7 @@ class PressurePoisson {
     const int U = role_id(PressureRole::Unknown), B = role_id(PressureRole::Dirichlet);
     const int sweeps = label_clusters(ps, nl, a_of, role, label, touches, w);
     View<int*> has_dirichlet = w.has_dirichlet.filled(n, 0);
-    const View<double*> key = pin_keys(ps, MPI_COMM_SELF, w);
+    const View<double*> key = pin_keys(ps, MPI_COMM_SELF, w, band);
     View<double*> lowest = w.lowest_id.filled(n, 1e300);  // per cluster, at its label: its lowest key
     Kokkos::parallel_for("mpsflow::PPE::cluster_dirichlet", RangePolicy(0, n), KOKKOS_LAMBDA(const int i) {
       if (role(i) != U) return;
@@ -513,7 +519,7 @@ class PressurePoisson {
   /// := Dirichlet) on that particle's owner. Returns the clusters pinned over all ranks; the caller then assembles again (rare: pins
   /// were needed in 739 of the 1.3 million steps logged under out/ when this was written).
   ///
-  /// `source` (optional, per particle: the PPE's right-hand side before the Dirichlet terms): each isolated
+  /// `band`: pin_keys'. `source` (optional, per particle: the PPE's right-hand side before the Dirichlet terms): each isolated
   /// cluster's mean source is taken out of its particles' source. Its rows sum to zero (no Dirichlet neighbour:
   /// the diagonal is the sum of the couplings), so its singular system is solvable only where the source sums to
   /// zero over the cluster; the pin makes it solvable whatever the sum, by putting the whole sum at the pinned
@@ -525,7 +531,7 @@ class PressurePoisson {
   static int pin_isolated_clusters_of_system(const PressureSystem& sys, const ParticleSet<D>& ps, View<int*> role,
                                              MPI_Comm comm, const Refresh& refresh, int* rounds_out = nullptr,
                                              int* sweeps_out = nullptr, PressureWorkspace* ws = nullptr,
-                                             const View<double*>& source = View<double*>()) {
+                                             const View<double*>& source = View<double*>(), double band = 0.0) {
     PressureWorkspace local;
     PressureWorkspace& w = ws ? *ws : local;
     const Index n = ps.size(), owned = ps.num_owned;
@@ -540,7 +546,7 @@ class PressurePoisson {
     const double none = 1e300;
     View<double*> cl = w.lowest_id.filled(columns, none);  // per component, at its lowest column
     View<double*> ct = w.touch.filled(columns, 0.0);
-    const View<double*> key = pin_keys(ps, comm, w);  // the pin: each cluster's highest particle
+    const View<double*> key = pin_keys(ps, comm, w, band);  // the pin: each cluster's highest particle
     // Every member of a large cluster writes to one entry: read first, so that the locked updates (and the
     // cache line's trips between threads) are only for values that lower the minimum or set the touch.
     Kokkos::parallel_for("mpsflow::PPE::system_cluster_values", RangePolicy(0, columns), KOKKOS_LAMBDA(const int c) {

@@ -520,7 +520,7 @@ void Simulation<D>::Impl::advance(double dt) {
     const bool zero_row_sums = !scheme.cmps_offset_in_ppe && !scheme.standard_offset_in_ppe;
     pinned = PressurePoisson<D>::pin_isolated_clusters_of_system(
         sys, ps, role, mpi, [&](const View<double*>& v) { refresh(v); }, &rounds, &sweeps, &ppe_workspace,
-        zero_row_sums ? rhs : View<double*>());
+        zero_row_sums ? rhs : View<double*>(), 0.5 * d0);  // the pin: the lowest id within d0/2 of the top
     if (tops == 0 && pinned > 0)  // pinned and tops are global: every rank throws
       throw std::logic_error("MPSFLOW_TEST_CLUSTER_SKIP: at step " + std::to_string(step + 1) + " the search pinned " +
                              std::to_string(pinned) + " cluster(s) where cluster_tops found no row to top one");
