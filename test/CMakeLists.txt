@@ -468,15 +468,16 @@ foreach(run spheric_test2_coarse dam_break_2d still_water_3d_2s)
   set_tests_properties(${run}_cluster_skip PROPERTIES FIXTURES_REQUIRED ${run} LABELS verification)
 endforeach()
 # Still water in a closed, full tank (no free surface: one cluster, pinned wherever nothing else is Dirichlet, at
-# the lowest id within d0/2 of its top, with the cluster's mean source taken out; PressurePoisson::pin_keys and
-# remove_cluster_means). Pinned at its lowest id with the whole source there, as before, the 2D tank blew up at
-# t = 0.03 s (its pressure negative everywhere, which CMPS reads as 0). Measured with the fix: 2D 10 s, 3D 2 s,
-# no particle lost; at the end the pressure hydrostatic from the top to 18-46 Pa (the level the pin sets, taken
-# out by --closed) and 0.02-0.2 % of rho g h RMS about that, RMS speed 9e-4 / 1.1e-3 sqrt(g h) (largest over the
-# 2D run 7.7e-3). Not still beyond: the 3D tank run on to 5 s completes with a transient of 0.12 sqrt(g h) at
-# t = 4.3 s (doc/validation.md, "A closed, full tank"). Each run must also have pinned at every step where nothing
-# else is Dirichlet (check_cluster_skip.py --pins-where-needed; after about 3 s the 2D tank's surface rule finds
-# 2 particles under the lid in some steps).
+# the lowest id within d0/2 of its top, with the cluster's mean source taken out, and under the lid at
+# rho |g| re_gradient, so that the lid's extrapolated pressures stay >= 0; PressurePoisson::pin_keys and
+# remove_cluster_means, Simulation's pin value). Pinned at its lowest id at 0 with the whole source there, as
+# before, the 2D tank blew up at t = 0.03 s (its pressure negative everywhere, which CMPS reads as 0); pinned at
+# its top at 0, the 3D tank's top layer came loose under the lid (RMS speed 7e-6 -> 1.2e-3 m/s from 0.7 to 2 s,
+# 9e-4 sqrt(g h) at 2 s; transients of 0.12 sqrt(g h) by 4.3 s). Measured now: 2D 10 s RMS speed 5.5e-4 sqrt(g h)
+# (bounded near 1e-3 m/s to 20 s), 3D 2 s 5.8e-8 (5e-10 m/s at 4.5 s), the pressure hydrostatic about its level
+# to 0.11 % / 0.00 % RMS; the 3D check holds the speed below 1e-5 sqrt(g h), which the pin at 0 fails (9e-4).
+# Each run must also have pinned at every step where nothing else is Dirichlet (check_cluster_skip.py
+# --pins-where-needed).
 mpsflow_case_test(NAME still_water_closed_2d LABELS verification TIMEOUT 600
   ARGS ${tank2} --set Scene/Gravity/Type=constant "--set" "Scene/Tank/Open Top=false"
        "--set" "Scene/Water/Upper Corner={0.18, 0.18}" "--set" "Time/End Time=10" "--set" "Output/Snapshot Interval=1"
@@ -484,7 +485,7 @@ mpsflow_case_test(NAME still_water_closed_2d LABELS verification TIMEOUT 600
 mpsflow_case_test(NAME still_water_closed_3d LABELS verification TIMEOUT 900
   ARGS ${tank3} --set Scene/Gravity/Type=constant "--set" "Scene/Tank/Open Top=false"
        "--set" "Scene/Water/Upper Corner={0.18, 0.18, 0.18}" "--set" "Time/End Time=2" "--set" "Output/Snapshot Interval=1"
-  CHECK "scripts/check_rest.py out/still_water_closed_3d --closed --until 2 --no-loss --max-rms-speed 0.005 --max-rms 0.02")
+  CHECK "scripts/check_rest.py out/still_water_closed_3d --closed --until 2 --no-loss --max-rms-speed 1e-5 --max-rms 0.02")
 foreach(run still_water_closed_2d still_water_closed_3d)
   add_test(NAME ${run}_cluster_pins COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_cluster_skip.py
            out/${run} --min-skipped 0 --pins-where-needed WORKING_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -151,6 +151,7 @@ struct Simulation<D>::Impl {
   // hydrostatic surface pressure), reused likewise.
   Scratch<double* [D]> viscous_acc_buffer{"mpsflow::Simulation::acc"};
   Scratch<int*> neighbor_count_buffer{"mpsflow::Simulation::neighbor_count"};
+  Scratch<int*> role_before_pin_buffer{"mpsflow::Simulation::role_before_pin"};
   Scratch<double*> surface_value_buffer{"mpsflow::Simulation::surface_pressure"};
   Scratch<int*> escaped_buffer{"mpsflow::Simulation::escaped"};  ///< the escape check's flags, every step
   Scratch<long long*> row_id_buffer{"mpsflow::Simulation::row_ids"};  ///< the particle id of each PPE row
@@ -513,7 +514,10 @@ void Simulation<D>::Impl::advance(double dt) {
   // run where the proof would have been wrong.
   const long long tops = PressurePoisson<D>::cluster_tops(sys, ps, mpi);
   static const bool check_skip = std::getenv("MPSFLOW_TEST_CLUSTER_SKIP") != nullptr;
+  View<int*> role_before_pin;
   if (tops > 0 || check_skip) {
+    role_before_pin = role_before_pin_buffer.get(n);
+    Kokkos::deep_copy(role_before_pin, role);
     // A cluster split over two ranks is one cluster, pinned at its highest particle on 1 rank as on N.
     // Each pinned cluster's mean source out of its source (the solvability of its pure-Neumann system), except
     // with a gradient's term in the PPE, whose rows do not sum to zero.
@@ -526,6 +530,31 @@ void Simulation<D>::Impl::advance(double dt) {
                              std::to_string(pinned) + " cluster(s) where cluster_tops found no row to top one");
   }
   if (pinned > 0) {
+    // A pin under a lid (a solid above it within the gradient's radius) holds rho |g_z| re_gradient, not 0: the
+    // lid's particles extrapolate p_pin - rho |g_z| dz, dz up to re_gradient, which CMPS would read as 0 below
+    // zero; pinned at 0 the closed, full 3D tank's top layer came loose (RMS speed 7e-6 -> 1.2e-3 m/s from 0.7
+    // to 2 s), pinned so it settles (8e-8 m/s at 2 s; doc/validation.md, "A closed, full tank"). A droplet's
+    // top, with nothing above it, keeps 0, the value of a free surface.
+    if (surface_value.extent(0) == 0) surface_value = surface_value_buffer.filled(n, 0.0);
+    auto value = surface_value;
+    const auto before = role_before_pin;
+    const auto ro = role;
+    const auto kind = ps.kind;
+    const auto x = ps.x;
+    const auto off = nl.offsets;
+    const auto nb = nl.neighbors;
+    const auto dist = nl.distance;
+    const double re = scheme.re_gradient, lid_value = rho * std::abs(g[D - 1]) * scheme.re_gradient;
+    Kokkos::parallel_for("mpsflow::Simulation::pin_value", RangePolicy(0, ps.num_owned), KOKKOS_LAMBDA(const int i) {
+      if (!(before(i) == role_id(PressureRole::Unknown) && ro(i) == role_id(PressureRole::Dirichlet))) return;
+      bool lid = false;
+      for (int q = off(i); q < off(i + 1); ++q) {
+        const int j = nb(q);
+        lid = lid || (kind(j) != kind_id(Kind::Fluid) && dist(q) < re && x(j, D - 1) > x(i, D - 1));
+      }
+      value(i) = lid ? lid_value : 0.0;
+    });
+    refresh(surface_value);  // the pinned particle's value, for its ghosts' neighbours
     if (nranks > 1) domain->refresh(ps, role);  // the pinned particle's ghosts are Dirichlet too
     sys = assemble();  // in the same buffers: the first system is not read again
   }
