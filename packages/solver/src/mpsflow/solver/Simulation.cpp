@@ -87,6 +87,28 @@ KOKKOS_INLINE_FUNCTION bool in_obstacle_interior(const Boxes& box, int b, const 
   for (int k = 0; k < D; ++k) inside = inside && x(i, k) > box(b, k) && x(i, k) < box(b, D + k);
   return inside;
 }
+/// The Dirichlet value of each particle pinned this step (role Unknown in `before`, Dirichlet in `role`; owned
+/// ones, the caller refreshes the ghosts): `lid_value` where a solid lies above it within `re`, else 0 (see the
+/// step's pinning for why).
+template <int D>
+void set_pin_values(const ParticleSet<D>& ps, const NeighborList& nl, const View<int*>& before,
+                    const View<int*>& role, const double re, const double lid_value, const View<double*>& value) {
+  const auto kind = ps.kind;
+  const auto x = ps.x;
+  const auto off = nl.offsets;
+  const auto nb = nl.neighbors;
+  const auto dist = nl.distance;
+  Kokkos::parallel_for("mpsflow::Simulation::pin_value", RangePolicy(0, ps.num_owned), KOKKOS_LAMBDA(const int i) {
+    if (!(before(i) == role_id(PressureRole::Unknown) && role(i) == role_id(PressureRole::Dirichlet))) return;
+    bool lid = false;
+    for (int q = off(i); q < off(i + 1); ++q) {
+      const int j = nb(q);
+      lid = lid || (kind(j) != kind_id(Kind::Fluid) && dist(q) < re && x(j, D - 1) > x(i, D - 1));
+    }
+    value(i) = lid ? lid_value : 0.0;
+  });
+}
+
 }  // namespace
 
 template <int D>
@@ -536,24 +558,8 @@ void Simulation<D>::Impl::advance(double dt) {
     // to 2 s), pinned so it settles (8e-8 m/s at 2 s; doc/validation.md, "A closed, full tank"). A droplet's
     // top, with nothing above it, keeps 0, the value of a free surface.
     if (surface_value.extent(0) == 0) surface_value = surface_value_buffer.filled(n, 0.0);
-    auto value = surface_value;
-    const auto before = role_before_pin;
-    const auto ro = role;
-    const auto kind = ps.kind;
-    const auto x = ps.x;
-    const auto off = nl.offsets;
-    const auto nb = nl.neighbors;
-    const auto dist = nl.distance;
-    const double re = scheme.re_gradient, lid_value = rho * std::abs(g[D - 1]) * scheme.re_gradient;
-    Kokkos::parallel_for("mpsflow::Simulation::pin_value", RangePolicy(0, ps.num_owned), KOKKOS_LAMBDA(const int i) {
-      if (!(before(i) == role_id(PressureRole::Unknown) && ro(i) == role_id(PressureRole::Dirichlet))) return;
-      bool lid = false;
-      for (int q = off(i); q < off(i + 1); ++q) {
-        const int j = nb(q);
-        lid = lid || (kind(j) != kind_id(Kind::Fluid) && dist(q) < re && x(j, D - 1) > x(i, D - 1));
-      }
-      value(i) = lid ? lid_value : 0.0;
-    });
+    set_pin_values<D>(ps, nl, role_before_pin, role, scheme.re_gradient, rho * std::abs(g[D - 1]) * scheme.re_gradient,
+                      surface_value);
     refresh(surface_value);  // the pinned particle's value, for its ghosts' neighbours
     if (nranks > 1) domain->refresh(ps, role);  // the pinned particle's ghosts are Dirichlet too
     sys = assemble();  // in the same buffers: the first system is not read again
