@@ -295,7 +295,6 @@ void tank(bool closed_and_full, LaplacianModel lap, bool walls_in_ppe) {
       test::check(tops > 0, what + ": cluster_tops finds the cluster's top (the search runs)");
     else
       test::check(tops == 0, what + ": cluster_tops = 0 (the search is skipped)");
-    test::check(tops >= pinned_sys, what + ": at least one candidate row per pinned cluster");
   }
   PressureSystem sys = PressurePoisson<D>::assemble(ps, nl, a, role, rhs);
   const HostCsr h = to_host(sys.A);

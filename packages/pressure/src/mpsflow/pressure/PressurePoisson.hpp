@@ -176,7 +176,8 @@ class PressurePoisson {
     return sweeps;
   }
 
-  /// Which particle of an isolated cluster is pinned (p = 0): its highest, to `band` (the run: d0/2; the
+  /// Which particle of an isolated cluster is pinned (made Dirichlet; its value, 0 or a lid's, is the run's:
+  /// Simulation's set_pin_values): its highest, to `band` (the run: d0/2; the
   /// lowest id among the cluster's particles in its highest occupied band of heights), as the cluster's lowest
   /// key. One double a particle, an integer below 2^53 (so exact, and the same on 1 rank as on N: the top and
   /// the largest id are over all ranks): bands below the top * 2^B + id, B the bits of the largest id; a band
