@@ -779,6 +779,84 @@ void rows_in_column_order() {
                                                  "the diagonal to " + test::str(worst_diag) + ")");
 }
 
+/// The pattern's stamp and the solver's kept structure ("Keep Structure"). Assembled in one workspace, a
+/// system with new values on the same pattern keeps the last one's stamp, one with a role changed gets a new one,
+/// and so does one whose last columns or row offsets (tampered with in the workspace) differ. A solver that keeps
+/// its structure gives, bit for bit, what a solver that builds everything anew gives, on each system in turn;
+/// with Tpetra holding a copy of the values instead of the buffers, the kept solve would solve the old matrix.
+template <int D>
+void kept_structure() {
+  const std::string what = std::to_string(D) + "D open tank, the structure kept";
+  const SceneDescription s = small_tank<D>(false);
+  ClassifiedScene<D> scene(s, false, LaplacianModel::HL);
+  const ParticleSet<D>& ps = scene.ps;
+  View<int*> role("role", ps.size());
+  Kokkos::deep_copy(role, scene.role);
+  View<double*> rhs("rhs", ps.size());
+  Kokkos::deep_copy(rhs, 1.0);
+  LaplacianCoefficient a = scene.ops.laplacian_coefficient();
+  PressureWorkspace ws;
+  const auto comm = Teuchos::DefaultComm<int>::getComm();
+  Teuchos::ParameterList kept_list = cg_jacobi(1e-10), fresh_list = cg_jacobi(1e-10);
+  fresh_list.set("Keep Structure", false);
+  LinearSolver kept(comm, kept_list), fresh(comm, fresh_list);
+  // Solves sys with both solvers from the same guess: whether the kept one kept its structure, and the two
+  // solutions the same to the bit.
+  auto solve_both = [&](PressureSystem& sys, bool& was_kept) {
+    View<double*> guess("guess", sys.x.extent(0)), x_fresh("x_fresh", sys.x.extent(0));
+    Kokkos::deep_copy(guess, sys.x);
+    Kokkos::deep_copy(x_fresh, guess);
+    const auto rf = fresh.solve(sys.A, sys.b, x_fresh);
+    const auto rk = kept.solve(sys.A, sys.b, sys.x);
+    was_kept = rk.structure_kept;
+    auto hk = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sys.x);
+    auto hf = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), x_fresh);
+    bool same = rk.iterations == rf.iterations && rk.converged && rf.converged && !rf.structure_kept;
+    for (size_t r = 0; r < hk.extent(0); ++r) same = same && hk(r) == hf(r);
+    return same;
+  };
+  bool was_kept = false;
+  PressureSystem s0 = PressurePoisson<D>::assemble(ps, scene.nl, a, role, rhs, {}, 0, {}, &ws);
+  const long long stamp0 = s0.A.pattern;
+  test::check(stamp0 >= 0, what + ": a system assembled in a workspace is stamped");
+  test::check(solve_both(s0, was_kept) && !was_kept, what + ": the first solve builds, as the fresh solver does");
+  // New values on the same pattern: a(r) scaled, another source.
+  a.scale *= 1.5;
+  Kokkos::deep_copy(rhs, 2.0);
+  PressureSystem s1 = PressurePoisson<D>::assemble(ps, scene.nl, a, role, rhs, {}, 0, {}, &ws);
+  test::check(s1.A.pattern == stamp0, what + ": new values on the same pattern keep its stamp");
+  test::check(solve_both(s1, was_kept) && was_kept,
+              what + ": the kept structure solves the new values, to the bit what a fresh solver gives");
+  // A role changed: the first unknown made Dirichlet.
+  auto hrole = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), role);
+  for (size_t i = 0; i < hrole.extent(0); ++i)
+    if (hrole(i) == role_id(PressureRole::Unknown)) {
+      hrole(i) = role_id(PressureRole::Dirichlet);
+      break;
+    }
+  Kokkos::deep_copy(role, hrole);
+  PressureSystem s2 = PressurePoisson<D>::assemble(ps, scene.nl, a, role, rhs, {}, 0, {}, &ws);
+  test::check(s2.A.pattern > stamp0, what + ": a role changed gives a new stamp");
+  test::check(solve_both(s2, was_kept) && !was_kept, what + ": and the solver builds anew, as the fresh one does");
+  // The same pattern again, but the workspace's last columns (then its last row offsets) tampered with: the
+  // comparison must see it.
+  const long long stamp2 = s2.A.pattern;
+  Kokkos::deep_copy(Kokkos::subview(s2.A.col_ind, 1), -7);  // row 0's first off-diagonal (its diagonal is first)
+  PressureSystem s3 = PressurePoisson<D>::assemble(ps, scene.nl, a, role, rhs, {}, 0, {}, &ws);
+  test::check(s3.A.pattern > stamp2, what + ": a column that differs from the last system's gives a new stamp");
+  const long long stamp3 = s3.A.pattern;
+  auto last_rows = ws.pattern_row_ptr.get(size_t(s3.A.num_rows()) + 1);
+  Kokkos::deep_copy(Kokkos::subview(last_rows, 1), size_t(123456));
+  PressureSystem s4 = PressurePoisson<D>::assemble(ps, scene.nl, a, role, rhs, {}, 0, {}, &ws);
+  test::check(s4.A.pattern > stamp3, what + ": row offsets that differ from the last system's give a new stamp");
+  PressureSystem s5 = PressurePoisson<D>::assemble(ps, scene.nl, a, role, rhs, {}, 0, {}, &ws);
+  test::check(s5.A.pattern == s4.A.pattern, what + ": then the same again keeps it");
+  test::check(solve_both(s5, was_kept) && !was_kept,
+              what + ": the solver, which last saw the stamp before, builds anew and agrees with the fresh one");
+  PressureSystem loose = PressurePoisson<D>::assemble(ps, scene.nl, a, role, rhs);
+  test::check(loose.A.pattern == -1, what + ": a system assembled without a workspace is not stamped");
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   for (bool walls : {true, false})
@@ -805,5 +883,7 @@ int main(int argc, char** argv) {
   lattice_clusters();
   rows_in_column_order<2>();
   rows_in_column_order<3>();
+  kept_structure<2>();
+  kept_structure<3>();
   return session.result();
 }

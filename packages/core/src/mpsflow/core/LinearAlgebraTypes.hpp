@@ -30,6 +30,10 @@ struct DeviceCsr {
   /// Several ranks: the global id of every local column, this rank's rows first (contiguous, in rank
   /// order), then the ghost unknowns. Empty on one rank, where columns are the rows.
   std::vector<GlobalOrdinal> column_gids;
+  /// The sparsity pattern's stamp: two matrices in the same buffers (row_ptr, col_ind) with the same stamp of 0
+  /// or more have the same pattern, so a solver may keep what it built on the first (PressurePoisson::assemble
+  /// stamps its systems; LinearSolver's "Keep Structure"). -1: unknown, never kept.
+  long long pattern = -1;
   LocalOrdinal num_rows() const { return row_ptr.extent(0) == 0 ? 0 : LocalOrdinal(row_ptr.extent(0) - 1); }
 };
 

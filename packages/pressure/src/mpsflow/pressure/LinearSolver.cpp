@@ -9,6 +9,7 @@
 #include <Ifpack2_Factory.hpp>
 #include <Kokkos_Timer.hpp>
 #include <MueLu_CreateTpetraPreconditioner.hpp>
+#include <Teuchos_CommHelpers.hpp>
 #include <Teuchos_StandardParameterEntryValidators.hpp>
 #include <algorithm>
 #include <cmath>
@@ -39,6 +40,19 @@ struct LinearSolver::Impl {
   View<int*> kept_row_of_id;  ///< per global id: the kept matrix's local row, -1 where none
   int kept_uses = 0;          ///< solves it has served, its own included
   int kept_iterations = -1;   ///< the fewest iterations of a solve it has served
+  // Keep Structure: what a solve built on its matrix's sparsity pattern, kept while the pattern is the same
+  bool keep_structure = true;
+  struct Structure {
+    long long pattern = -1;  ///< DeviceCsr::pattern of the matrix it was built on
+    const void* buffers[3] = {nullptr, nullptr, nullptr};  ///< that matrix's row_ptr, col_ind and values
+    LocalOrdinal rows = -1;
+    size_t entries = 0;
+    RCP<CrsMatrix> matrix;  ///< over those buffers: the values refilled in place are its values
+    RCP<CrsOperator> product;
+    RCP<Vector> B, X;
+    RCP<Belos::LinearProblem<Scalar, MultiVector, Operator>> problem;
+    RCP<Ifpack2::Preconditioner<Scalar, LocalOrdinal, GlobalOrdinal, Node>> ifpack;  ///< initialized on matrix
+  } structure;
 };
 
 namespace {
@@ -173,6 +187,10 @@ RCP<const ParameterList> LinearSolver::getValidParameters() {
   valid->set("Reuse Iteration Growth", 2.0,
              "with Preconditioner Reuse > 1: the ratio to the fewest iterations it has given above which it is rebuilt",
              rcp(new Teuchos::EnhancedNumberValidator<double>(1.0, 1e6)));
+  valid->set("Keep Structure", true,
+             "while the PPE's sparsity pattern is the same as the last solve's (still water: most steps), keep the "
+             "Tpetra matrix over its buffers, the vectors, the linear problem and the Ifpack2 preconditioner's "
+             "initialize() (its compute() runs every step); the same solution to the bit either way");
   valid->set("On Failure", "stop", "a solve that does not converge stops the run, or the run goes on with a warning",
              rcp(new Teuchos::StringValidator(Teuchos::tuple<std::string>("stop", "continue"))));
   return valid;
@@ -188,6 +206,7 @@ LinearSolver::LinearSolver(RCP<const Teuchos::Comm<int>> comm, ParameterList& li
   impl_->schwarz_overlap = list.get<int>("Schwarz Overlap");
   impl_->reuse_steps = list.get<int>("Preconditioner Reuse");
   impl_->reuse_growth = list.get<double>("Reuse Iteration Growth");
+  impl_->keep_structure = list.get<bool>("Keep Structure");
 
   ParameterList& sp = list.sublist("Solver Parameters");
   // Scale residuals by ||b||, so that a warm start counts as progress and the tolerance means the same
@@ -295,6 +314,7 @@ void LinearSolver::check_settings() {
     problem = e.what();
   }
   impl_->solver = run_solver;
+  impl_->structure = Impl::Structure();  // built on the check's system
   if (!problem.empty())
     throw std::invalid_argument("Linear Solver: Belos or Ifpack2 refuse these settings (\"" + impl_->solver_name +
                                 "\" + \"" + impl_->preconditioner_name + "\"): " + first_lines(problem));
@@ -321,20 +341,18 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
                            "(PressurePoisson::assemble with the ghosts' global rows)");
 
   Kokkos::Timer timer;
-  const RCP<CrsMatrix> matrix = tpetra_matrix(impl_->comm, A);
-  const RCP<const Map> map = matrix->getRowMap();
-
-  auto B = rcp(new Vector(map, false));
-  auto X = rcp(new Vector(map, false));
+  res.structure_kept = structure_unchanged(A);
+  if (!res.structure_kept) build_structure(A);
+  Impl::Structure& st = impl_->structure;
+  const RCP<CrsMatrix> matrix = st.matrix;
+  const RCP<CrsOperator> product = st.product;
+  const RCP<Vector> B = st.B, X = st.X;
+  const auto problem = st.problem;
   Kokkos::deep_copy(Kokkos::subview(B->getLocalViewDevice(Tpetra::Access::OverwriteAll), Kokkos::ALL(), 0), b);
   Kokkos::deep_copy(Kokkos::subview(X->getLocalViewDevice(Tpetra::Access::OverwriteAll), Kokkos::ALL(), 0), x);
   res.matrix_seconds = timer.seconds();
 
   timer.reset();
-  // CG multiplies by CrsOperator (four partial sums a row: the product's latency, CrsOperator.hpp); the
-  // preconditioner is built on the Tpetra matrix itself.
-  const RCP<CrsOperator> product = rcp(new CrsOperator(matrix));
-  auto problem = rcp(new Belos::LinearProblem<Scalar, MultiVector, Operator>(product, X, B));
   // Preconditioner Reuse: the kept preconditioner serves while it has served fewer than K solves, none of
   // which failed or needed more than the growth factor times the fewest iterations it has given.
   const bool can_keep = wants_row_ids() && row_ids.extent(0) == size_t(n);
@@ -345,8 +363,13 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
   } else if (can_keep) {
     keep_preconditioner(A, row_ids);  // on its own copy of the matrix: A's buffers are the next step's
     prec = impl_->kept_prec;
+  } else if (res.structure_kept && !st.ifpack.is_null()) {
+    st.ifpack->compute();  // the graph is the one it was initialized on: the new values only
+    prec = st.ifpack;
   } else if (impl_->preconditioner_name != "none") {
     prec = build_preconditioner(matrix);
+    if (impl_->keep_structure)
+      st.ifpack = Teuchos::rcp_dynamic_cast<Ifpack2::Preconditioner<Scalar, LocalOrdinal, GlobalOrdinal, Node>>(prec);
   }
   auto set_prec = [&](const RCP<Operator>& p) {
     if (p.is_null()) return;
@@ -399,6 +422,40 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
   res.relative_residual = bb > 0.0 ? std::sqrt(rr / bb) : std::sqrt(rr);
   Kokkos::deep_copy(x, Kokkos::subview(X->getLocalViewDevice(Tpetra::Access::ReadOnly), Kokkos::ALL(), 0));
   return res;
+}
+
+/// Whether the last solve's structure serves this matrix (on every rank: the matrix and its Import are
+/// collective): Keep Structure, the same pattern stamp in the same buffers.
+bool LinearSolver::structure_unchanged(const DeviceCsr& A) const {
+  const Impl::Structure& st = impl_->structure;
+  int same = impl_->keep_structure && A.pattern >= 0 && A.pattern == st.pattern && !st.matrix.is_null() &&
+             A.num_rows() == st.rows && A.values.extent(0) == st.entries && A.row_ptr.data() == st.buffers[0] &&
+             A.col_ind.data() == st.buffers[1] && A.values.data() == st.buffers[2];
+  if (impl_->comm->getSize() > 1) {
+    int all = 0;
+    Teuchos::reduceAll(*impl_->comm, Teuchos::REDUCE_MIN, 1, &same, &all);
+    same = all;
+  }
+  return same != 0;
+}
+
+/// A new structure for A: the Tpetra matrix over its buffers, CrsOperator (CG's product: four partial sums a row,
+/// CrsOperator.hpp; the preconditioner is built on the Tpetra matrix itself), the vectors and the linear problem.
+void LinearSolver::build_structure(const DeviceCsr& A) {
+  Impl::Structure st;
+  st.pattern = A.pattern;
+  st.buffers[0] = A.row_ptr.data();
+  st.buffers[1] = A.col_ind.data();
+  st.buffers[2] = A.values.data();
+  st.rows = A.num_rows();
+  st.entries = A.values.extent(0);
+  impl_->structure = Impl::Structure();  // the old one freed before the new one is allocated
+  st.matrix = tpetra_matrix(impl_->comm, A);
+  st.product = rcp(new CrsOperator(st.matrix));
+  st.B = rcp(new Vector(st.matrix->getRowMap(), false));
+  st.X = rcp(new Vector(st.matrix->getRowMap(), false));
+  st.problem = rcp(new Belos::LinearProblem<Scalar, MultiVector, Operator>(st.product, st.X, st.B));
+  impl_->structure = st;
 }
 
 bool LinearSolver::wants_row_ids() const {

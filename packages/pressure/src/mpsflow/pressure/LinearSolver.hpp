@@ -29,6 +29,7 @@ class LinearSolver {
     double preconditioner_seconds = 0.0;
     double solve_seconds = 0.0;
     bool preconditioner_reused = false;  ///< this solve used a preconditioner built at an earlier one
+    bool structure_kept = false;  ///< the last solve's matrix, vectors and preconditioner graph served (Keep Structure)
     std::string message;  ///< why the solve failed, when Belos said more than "not converged"
   };
 
@@ -56,6 +57,8 @@ class LinearSolver {
 
  private:
   void check_settings();
+  bool structure_unchanged(const DeviceCsr& A) const;
+  void build_structure(const DeviceCsr& A);
   Teuchos::RCP<Operator> build_preconditioner(const Teuchos::RCP<CrsMatrix>& matrix) const;
   Teuchos::RCP<Operator> remapped_preconditioner(const Teuchos::RCP<CrsMatrix>& matrix,
                                                  const View<long long*>& row_ids) const;

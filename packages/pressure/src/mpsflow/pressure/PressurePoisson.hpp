@@ -72,6 +72,12 @@ struct PressureWorkspace {
   Scratch<double*> values{"mpsflow::PPE::values"};
   Scratch<double*> b{"mpsflow::PPE::b"};
   Scratch<double*> x{"mpsflow::PPE::x"};
+  // the last assembled system's sparsity pattern, for its stamp (DeviceCsr::pattern)
+  Scratch<size_t*> pattern_row_ptr{"mpsflow::PPE::pattern_row_ptr"};
+  const void* pattern_buffers[2] = {nullptr, nullptr};  ///< the row_ptr and col_ind buffers it is in
+  std::vector<GlobalOrdinal> pattern_gids;              ///< its columns' global ids (several ranks)
+  int pattern_rows = -1;
+  long long pattern_stamp = -1;
 };
 
 template <int D>
@@ -355,6 +361,10 @@ class PressurePoisson {
     size_t nnz = 0;
     Kokkos::deep_copy(nnz, Kokkos::subview(row_ptr, num_rows));
     View<LocalOrdinal*> col = w.col_ind.get(nnz);
+    // The pattern's stamp (DeviceCsr::pattern): the last system's where this one has the same pattern in the
+    // same buffers (its row offsets compared here, its columns by the fill as it writes over the last ones),
+    // else a new one. Nearly free: the fill reads each column's old entry on the cache line it writes.
+    const bool compare = pattern_comparable(w, ws != nullptr, row_ptr, col, sys.A.column_gids, num_rows);
     View<double*> val = w.values.get(nnz);
     sys.b = w.b.get(num_rows);
     sys.x = w.x.get(num_rows);
@@ -367,8 +377,10 @@ class PressurePoisson {
     const OffsetCoupling<D> oc = coupled ? *coupling : OffsetCoupling<D>{};
     const auto x = ps.x;
     const auto kind = ps.kind;
-    Kokkos::parallel_for("mpsflow::PPE::fill", RangePolicy(0, num_rows), KOKKOS_LAMBDA(const int r) {
+    int differ = 0;  // rows whose pattern differs from the last system's (where compared)
+    Kokkos::parallel_reduce("mpsflow::PPE::fill", RangePolicy(0, num_rows), KOKKOS_LAMBDA(const int r, int& d) {
       const int i = particle_of(r);
+      bool same_row = compare;
       size_t pos = row_ptr(r);
       // The diagonal's slot is taken where its column falls among the entries written so far (before the first
       // column above r): a list in column order (one rank, the particles sorted by cell) then gives a sorted row
@@ -413,6 +425,7 @@ class PressurePoisson {
           if (cj > LocalOrdinal(r) && diag_pos == row_ptr(r + 1)) diag_pos = pos++;
           in_order = in_order && cj > previous;
           previous = cj;
+          same_row = same_row && col(pos) == cj;
           col(pos) = cj;
           double v = -a;
           if (couples_entry) v += entry;
@@ -421,6 +434,7 @@ class PressurePoisson {
         }
       }
       if (diag_pos == row_ptr(r + 1)) diag_pos = pos;  // every column below r: the diagonal last
+      same_row = same_row && col(diag_pos) == r;
       col(diag_pos) = r;
       val(diag_pos) = diag;
       if (couple) val(diag_pos) += coupled_diag;
@@ -442,11 +456,43 @@ class PressurePoisson {
       if (couple) b(r) += coupled_known;
       x0(r) = p(i);
       touches(r) = touch;
-    });
+      // A row sorted here was compared before its sort: counted as changed (rare: one rank's rows are in order).
+      if (compare && !(same_row && in_order)) ++d;
+    }, differ);
     sys.A.row_ptr = row_ptr;
     sys.A.col_ind = col;
     sys.A.values = val;
+    if (ws) stamp_pattern(w, compare && differ == 0, sys.A);
     return sys;
+  }
+
+  /// Whether a new system's pattern can be compared with the last one's: a workspace, the same rows in the same
+  /// buffers, the same columns' global ids and the same row offsets (compared here).
+  static bool pattern_comparable(PressureWorkspace& w, bool kept, const View<size_t*>& row_ptr,
+                                 const View<LocalOrdinal*>& col, const std::vector<GlobalOrdinal>& gids, int rows) {
+    if (!kept || rows != w.pattern_rows || row_ptr.data() != w.pattern_buffers[0] ||
+        col.data() != w.pattern_buffers[1] || gids != w.pattern_gids)
+      return false;
+    const View<size_t*> last = w.pattern_row_ptr.get(size_t(rows) + 1);  // held rows + 1 entries: not regrown
+    int differ = 0;
+    Kokkos::parallel_reduce("mpsflow::PPE::pattern_rows", RangePolicy(0, rows + 1),
+                            KOKKOS_LAMBDA(const int r, int& d) { d += row_ptr(r) != last(r); }, differ);
+    return differ == 0;
+  }
+
+  /// The system's stamp: the last one where its pattern is the same, else a new one, whose row offsets,
+  /// buffers and global ids are kept for the next comparison.
+  static void stamp_pattern(PressureWorkspace& w, bool same, DeviceCsr& A) {
+    if (!same) {
+      const int rows = A.num_rows();
+      Kokkos::deep_copy(w.pattern_row_ptr.get(size_t(rows) + 1), A.row_ptr);
+      w.pattern_buffers[0] = A.row_ptr.data();
+      w.pattern_buffers[1] = A.col_ind.data();
+      w.pattern_gids = A.column_gids;
+      w.pattern_rows = rows;
+      ++w.pattern_stamp;
+    }
+    A.pattern = w.pattern_stamp;
   }
 
   /// The connected components of a symmetric CSR's couplings by column: label(c) := the lowest column of c's

@@ -123,7 +123,7 @@ void RunOutput<D>::open_step_log() {
   step_log_.open(dir_ / "steps.csv");
   step_log_ << "step,time,dt,ppe_iterations,ppe_residual,ppe_converged,unknowns,dirichlet,pinned_clusters,"
                "t_neighbor,t_operators,t_assembly,t_preconditioner,t_solve,t_output,t_pinning,t_matrix,t_step,fluid,rms_speed,"
-               "max_speed,cluster_sweeps,cluster_rounds,preconditioner_reused,cluster_tops\n";
+               "max_speed,cluster_sweeps,cluster_rounds,preconditioner_reused,cluster_tops,structure_kept\n";
 }
 
 template <int D>
@@ -275,7 +275,7 @@ void RunOutput<D>::log_step(long long step, double t, double dt, const LinearSol
   for (int c = 0; c < Timers::N; ++c) step_log_ << "," << std::setprecision(4) << timers.step(Component(c));
   step_log_ << "," << wall << "," << m.count << "," << std::setprecision(6) << m.rms_speed << "," << m.max_speed << ","
             << sys.cluster_sweeps << "," << sys.cluster_rounds << "," << int(solve.preconditioner_reused) << ","
-            << sys.cluster_tops << "\n";
+            << sys.cluster_tops << "," << int(solve.structure_kept) << "\n";
   step_log_.flush();  // one whole row per write: a killed run leaves no torn row
   check_written(step_log_, dir_ / "steps.csv");
 }
