@@ -491,6 +491,31 @@ foreach(run still_water_closed_2d still_water_closed_3d)
            out/${run} --min-skipped 0 --pins-where-needed WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   set_tests_properties(${run}_cluster_pins PROPERTIES FIXTURES_REQUIRED ${run} LABELS verification)
 endforeach()
+# The PPE's structure kept while its pattern is (Linear Solver/Keep Structure, LinearSolver): kept and rebuilt,
+# the same runs to the bit (probes.csv byte for byte, every step's iterations and residual), on the 2D and 3D tanks
+# at rest (kept in 74 % and 99.8 % of the steps, measured), the 3D tank on 2 ranks (the kept structure's Import,
+# the decision collective) and the coarse dam break (kept in about 1 % of its steps: there the pattern changes
+# at nearly every step, and the stamp must say so).
+add_test(NAME keep_structure_tank_2d COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_keep_structure.py
+         $<TARGET_FILE:mpsflow> out/keep_structure_tank_2d --min-kept 0.5 -- ${tank2} --set Scene/Gravity/Type=constant
+         --set "Time/End Time=3" --set "Output/Snapshot Interval=0" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+add_test(NAME keep_structure_tank_3d COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_keep_structure.py
+         $<TARGET_FILE:mpsflow> out/keep_structure_tank_3d --min-kept 0.9 -- ${tank3} --set Scene/Gravity/Type=constant
+         --set "Time/End Time=0.5" --set "Output/Snapshot Interval=0" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+add_test(NAME keep_structure_dam_break COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_keep_structure.py
+         $<TARGET_FILE:mpsflow> out/keep_structure_dam_break --min-kept 0 -- ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml
+         --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml --set "Time/End Time=0.3" --set "Output/Snapshot Interval=0"
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(keep_structure_tank_2d keep_structure_tank_3d keep_structure_dam_break PROPERTIES
+  LABELS verification ENVIRONMENT "${MPSFLOW_TEST_ENV}" PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
+add_test(NAME mpi_keep_structure_tank_3d COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_keep_structure.py
+         $<TARGET_FILE:mpsflow> out/mpi_keep_structure_tank_3d --min-kept 0.9
+         "--launch=${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --bind-to none"
+         -- ${tank3} --set Scene/Gravity/Type=constant --set "Time/End Time=0.3" --set "Output/Snapshot Interval=0"
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(mpi_keep_structure_tank_3d PROPERTIES LABELS "mpi;verification" ENVIRONMENT "${MPSFLOW_MPI_TEST_ENV}"
+  PROCESSORS 2 PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
+
 # MPS-HS-HL (the standard gradient) with the collisions and its own term beside the surface in the PPE (Scheme/Standard
 # Offset In PPE, doc/theory.md): without the term 4 of 8 round-off variants blow up by 0.92 s (the MPS-HS-HL
 # runs above stop at 0.55 s for that reason); with it 8 of 8 and 5 of 5 perturbed starts reach 1.0 s with no

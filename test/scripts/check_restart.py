@@ -23,7 +23,10 @@ TIMING = {"t_neighbor", "t_operators", "t_assembly", "t_preconditioner", "t_solv
           "t_step",
           # the cluster search's labels are the same whatever the thread schedule, but the number of sweeps it
           # takes to get there is not (labels lowered in place by other threads speed a sweep up)
-          "cluster_sweeps"}
+          "cluster_sweeps",
+          # whether the solver kept the last step's structure: a restarted run has none at its first step (the
+          # solution is the same to the bit either way: test/scripts/check_keep_structure.py)
+          "structure_kept"}
 
 
 def last_snapshot(run):

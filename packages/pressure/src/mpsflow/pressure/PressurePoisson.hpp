@@ -83,6 +83,8 @@ struct PressureWorkspace {
 template <int D>
 class PressurePoisson {
  public:
+  /// The longest row whose pattern the assembly compares with the last system's (3D at re = 2.1 d0: 33 entries).
+  static constexpr int kComparedRow = 160;
   /// Free-surface rule: fluid (and, when walls_in_ppe, wall) particles with n* < threshold are Dirichlet;
   /// dummies, and walls otherwise, are excluded.
   /// With `count` (neighbour counts, not empty), a particle with count < count_threshold is Dirichlet too.
@@ -380,7 +382,13 @@ class PressurePoisson {
     int differ = 0;  // rows whose pattern differs from the last system's (where compared)
     Kokkos::parallel_reduce("mpsflow::PPE::fill", RangePolicy(0, num_rows), KOKKOS_LAMBDA(const int r, int& d) {
       const int i = particle_of(r);
-      bool same_row = compare;
+      // The last system's columns of this row (the same row offsets: pattern_comparable), to compare with
+      // what is written below, sorted: a row longer than kComparedRow counts as changed.
+      LocalOrdinal last_row[kComparedRow];
+      const size_t length = row_ptr(r + 1) - row_ptr(r);
+      const bool check = compare && length <= size_t(kComparedRow);
+      if (check)
+        for (size_t s = 0; s < length; ++s) last_row[s] = col(row_ptr(r) + s);
       size_t pos = row_ptr(r);
       // The diagonal's slot is taken where its column falls among the entries written so far (before the first
       // column above r): a list in column order (one rank, the particles sorted by cell) then gives a sorted row
@@ -425,7 +433,6 @@ class PressurePoisson {
           if (cj > LocalOrdinal(r) && diag_pos == row_ptr(r + 1)) diag_pos = pos++;
           in_order = in_order && cj > previous;
           previous = cj;
-          same_row = same_row && col(pos) == cj;
           col(pos) = cj;
           double v = -a;
           if (couples_entry) v += entry;
@@ -434,7 +441,6 @@ class PressurePoisson {
         }
       }
       if (diag_pos == row_ptr(r + 1)) diag_pos = pos;  // every column below r: the diagonal last
-      same_row = same_row && col(diag_pos) == r;
       col(diag_pos) = r;
       val(diag_pos) = diag;
       if (couple) val(diag_pos) += coupled_diag;
@@ -456,8 +462,11 @@ class PressurePoisson {
       if (couple) b(r) += coupled_known;
       x0(r) = p(i);
       touches(r) = touch;
-      // A row sorted here was compared before its sort: counted as changed (rare: one rank's rows are in order).
-      if (compare && !(same_row && in_order)) ++d;
+      if (compare) {
+        bool same = check;
+        for (size_t s = 0; same && s < length; ++s) same = col(row_ptr(r) + s) == last_row[s];
+        if (!same) ++d;
+      }
     }, differ);
     sys.A.row_ptr = row_ptr;
     sys.A.col_ind = col;
