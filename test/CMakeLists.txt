@@ -816,12 +816,14 @@ set_tests_properties(input_hostile_suite PROPERTIES LABELS unit TIMEOUT 900
 # test/scripts/check_regions.py requires every phase once per step and balanced pushes and pops, and counts the
 # Kokkos allocations in each region: after 5 warm-up steps no phase of the step may allocate (the work arrays are
 # kept between steps), nor the checks and the output (probes, snapshots), except the PPE solve, whose Tpetra
-# matrix and vectors, Belos work vectors and Ifpack2 set-up are made for each step's system (measured there: 12 + 6 + 3 a step, reported). The 2D tank (viscosity
-# on) and the coarse dam break with the case's scheme (CMPS's term, collisions, the cluster search).
+# matrix and vectors, CG's work vectors and Ifpack2's set-up are made for each new sparsity pattern (the dam
+# break: 14.9 + 2.8 a step, reported). The 2D tank (viscosity on), whose pattern stays, with --none-in-solve: the
+# solver keeps its structure and CG's iteration, and the solve allocates nothing either (with Belos's solver
+# manager, 6 a step); and the coarse dam break with the case's scheme (CMPS's term, collisions, the cluster search).
 add_library(kokkos_region_counter SHARED support/kokkos_region_counter.cpp)
 add_test(NAME kokkos_profiling_regions
          COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_regions.py $<TARGET_FILE:mpsflow>
-                 $<TARGET_FILE:kokkos_region_counter> ${tank2} ${CMAKE_BINARY_DIR}/out/kokkos_regions
+                 $<TARGET_FILE:kokkos_region_counter> ${tank2} ${CMAKE_BINARY_DIR}/out/kokkos_regions --none-in-solve
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(kokkos_profiling_regions PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
                      PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")

@@ -1,14 +1,15 @@
 #!/usr/bin/python3
 """Every phase of the step is a Kokkos profiling region, once per step, and pushes and pops balance.
 
-  check_regions.py MPSFLOW TOOL_LIBRARY CASE.xml OUT_DIR [mpsflow options...]
+  check_regions.py MPSFLOW TOOL_LIBRARY CASE.xml OUT_DIR [--none-in-solve] [mpsflow options...]
 
 Runs CASE for 20 steps with collisions (so that every phase of the default step runs) with the region-counting
 Kokkos Tools library loaded (KOKKOS_PROFILE_LIBRARY), then reads its report. After WARMUP steps (the work arrays
 kept between steps are allocated by then) no phase of the step, nor the checks and the output after it (probes,
 steps.csv, and in the 2D tank a snapshot every 5 steps), may allocate a Kokkos view, except the PPE solve,
-where Tpetra's matrix and vectors, Belos's work vectors and Ifpack2's set-up are made for each step's system
-(reported, not asserted).
+where Tpetra's matrix and vectors, Belos's work vectors and Ifpack2's set-up are made for each new sparsity
+pattern (reported, not asserted). With --none-in-solve the solve may not allocate either: where the pattern stays
+the same (still water), the solver keeps its structure (Linear Solver/Keep Structure), CG's iteration included.
 """
 import os
 import subprocess
@@ -24,6 +25,8 @@ PHASES = ["explicit", "distribute", "neighbor_search", "number_density", "source
 def main():
     binary, tool, case, out = sys.argv[1:5]
     extra = sys.argv[5:]
+    none_in_solve = "--none-in-solve" in extra
+    extra = [a for a in extra if a != "--none-in-solve"]
     os.makedirs(out, exist_ok=True)
     report = os.path.join(out, "regions.csv")
     env = dict(os.environ, KOKKOS_PROFILE_LIBRARY=tool, MPSFLOW_REGION_REPORT=report, MPSFLOW_REGION_WARMUP=str(WARMUP))
@@ -80,6 +83,12 @@ def main():
     ok = ok and good
     print(("ok   " if good else "FAIL ") + "allocations in the step's own phases, its checks and its output after step %d: %s" % (
         WARMUP, ", ".join("%s %d" % (k, c) for k, (c, _) in sorted(own.items())) or "none"))
+    if none_in_solve:
+        in_solve = {k: v for k, v in steady.items() if under(k, SOLVE)}
+        good = not in_solve
+        ok = ok and good
+        print(("ok   " if good else "FAIL ") + "allocations in the PPE solve after step %d: %s" % (
+            WARMUP, ", ".join("%s %d" % (k, c) for k, (c, _) in sorted(in_solve.items())) or "none"))
     balanced = footer == "# still open at finalize: 0, pops without a push: 0"
     ok = ok and balanced
     print(("ok   " if balanced else "FAIL ") + footer.lstrip("# "))

@@ -2,7 +2,13 @@
 
 #include "mpsflow/pressure/CrsOperator.hpp"
 
+#include <BelosCGIter.hpp>
 #include <BelosLinearProblem.hpp>
+#include <BelosOutputManager.hpp>
+#include <BelosPseudoBlockCGSolMgr.hpp>
+#include <BelosStatusTestCombo.hpp>
+#include <BelosStatusTestMaxIters.hpp>
+#include <BelosStatusTestOutputFactory.hpp>
 #include <BelosSolverFactory.hpp>
 #include <BelosSolverFactory_Tpetra.hpp>
 #include <BelosTpetraAdapter.hpp>
@@ -22,6 +28,95 @@ namespace mpsflow {
 using Teuchos::ParameterList;
 using Teuchos::RCP;
 using Teuchos::rcp;
+
+namespace {
+/// Belos's linear problem whose "current" system, for one right-hand side, is X and B themselves: Belos's
+/// takes a view of each (two MultiVectors, each a DualView allocation) at every solve.
+class Problem : public Belos::LinearProblem<Scalar, MultiVector, Operator> {
+ public:
+  Problem(const RCP<const Operator>& A, const RCP<MultiVector>& X, const RCP<const MultiVector>& B)
+      : Belos::LinearProblem<Scalar, MultiVector, Operator>(A, X, B) {}
+  void setLSIndex(const std::vector<int>& index) override {
+    if (index.size() != 1 || index[0] != 0 || X_->getNumVectors() != 1 || B_->getNumVectors() != 1) {
+      Belos::LinearProblem<Scalar, MultiVector, Operator>::setLSIndex(index);
+      return;
+    }
+    rhsIndex_ = index;  // what the base class does for {0} of one column, without the views
+    blocksize_ = num2Solve_ = 1;
+    curX_ = X_;
+    curB_ = B_;
+    ++lsNum_;
+  }
+};
+
+/// Belos's CG iteration for one right-hand side (CGIter), run as PseudoBlockCGSolMgr::solve runs it - the same
+/// status tests in the same order (at most Maximum Iterations, or the solver manager's own residual test), so
+/// the same iterates to the bit - but kept with the structure: the solver manager builds a new iteration, and so
+/// allocates its four work vectors, at every solve; this one allocates them once per structure.
+class KeptConjugateGradient {
+ public:
+  KeptConjugateGradient(const RCP<Problem>& problem, Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>& manager)
+      : problem_(problem) {
+    const RCP<const ParameterList> p = parameters(manager);
+    conv_ = manager.getResidualStatusTest();  // tolerance, scaling and quorum as the manager set them
+    max_iters_ = rcp(new Belos::StatusTestMaxIters<Scalar, MultiVector, Operator>(p->get<int>("Maximum Iterations")));
+    using Combo = Belos::StatusTestCombo<Scalar, MultiVector, Operator>;
+    combo_ = rcp(new Combo(Combo::OR, max_iters_, conv_));
+    printer_ = rcp(new Belos::OutputManager<Scalar>(p->get<int>("Verbosity"), p->get<RCP<std::ostream>>("Output Stream")));
+    Belos::StatusTestOutputFactory<Scalar, MultiVector, Operator> factory(p->get<int>("Output Style"));
+    output_ = factory.create(printer_, combo_, p->get<int>("Output Frequency"), Belos::Passed + Belos::Failed + Belos::Undefined);
+    ParameterList iteration;
+    iteration.set("Assert Positive Definiteness", p->get<bool>("Assert Positive Definiteness"));
+    iteration.set("Fold Convergence Detection Into Allreduce", p->get<bool>("Fold Convergence Detection Into Allreduce"));
+    iter_ = rcp(new Belos::CGIter<Scalar, MultiVector, Operator>(problem_, printer_, output_, conv_, iteration));
+  }
+
+  int iterations() const { return iter_->getNumIters(); }
+
+  /// The manager's parameters, its defaults where none was given.
+  static RCP<const ParameterList> parameters(const Belos::SolverManager<Scalar, MultiVector, Operator>& manager) {
+    auto p = rcp(new ParameterList(*manager.getValidParameters()));
+    p->setParameters(*manager.getCurrentParameters());
+    return p;
+  }
+
+  /// Whether the manager's solve is this one's: PseudoBlockCGSolMgr (Belos's "CG"), no condition estimate.
+  static bool serves(const Belos::SolverManager<Scalar, MultiVector, Operator>& manager) {
+    const auto* cg = dynamic_cast<const Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>*>(&manager);
+    return cg && !parameters(manager)->get<bool>("Estimate Condition Number");
+  }
+
+  /// The solve of the problem as set (LinearProblem::setProblem): throws where CG breaks down, as Belos does.
+  Belos::ReturnType solve(int& iterations, double& achieved) {
+    problem_->setLSIndex(index_);
+    output_->reset();
+    iter_->resetNumIters();
+    output_->resetNumCalls();
+    Belos::CGIterationState<Scalar, MultiVector> state;
+    state.R = Teuchos::rcp_const_cast<MultiVector>(problem_->getInitResVec());  // its one column, as a whole
+    iter_->initializeCG(state);
+    iter_->iterate();
+    const bool converged = conv_->getStatus() == Belos::Passed;
+    if (!converged && max_iters_->getStatus() != Belos::Passed)
+      throw std::logic_error("LinearSolver: CGIter::iterate returned with no status test passed");
+    problem_->setCurrLS();
+    iterations = max_iters_->getNumIters();
+    const std::vector<double>* values = conv_->getTestValue();
+    achieved = values && !values->empty() ? *std::max_element(values->begin(), values->end()) : 0.0;
+    return converged ? Belos::Converged : Belos::Unconverged;
+  }
+
+ private:
+  RCP<Problem> problem_;
+  std::vector<int> index_{0};
+  RCP<Belos::StatusTestGenResNorm<Scalar, MultiVector, Operator>> conv_;
+  RCP<Belos::StatusTestMaxIters<Scalar, MultiVector, Operator>> max_iters_;
+  RCP<Belos::StatusTest<Scalar, MultiVector, Operator>> combo_;
+  RCP<Belos::OutputManager<Scalar>> printer_;
+  RCP<Belos::StatusTestOutput<Scalar, MultiVector, Operator>> output_;
+  RCP<Belos::CGIter<Scalar, MultiVector, Operator>> iter_;
+};
+}  // namespace
 
 struct LinearSolver::Impl {
   RCP<const Teuchos::Comm<int>> comm;
@@ -50,7 +145,8 @@ struct LinearSolver::Impl {
     RCP<CrsMatrix> matrix;  ///< over those buffers: the values refilled in place are its values
     RCP<CrsOperator> product;
     RCP<Vector> B, X;
-    RCP<Belos::LinearProblem<Scalar, MultiVector, Operator>> problem;
+    RCP<Problem> problem;
+    RCP<KeptConjugateGradient> cg;  ///< CG's iteration on problem, where the solver is CG (KeptConjugateGradient)
     RCP<Ifpack2::Preconditioner<Scalar, LocalOrdinal, GlobalOrdinal, Node>> ifpack;  ///< initialized on matrix
   } structure;
 };
@@ -384,11 +480,10 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
   res.preconditioner_reused = reuse;
 
   timer.reset();
-  impl_->solver->setProblem(problem);
-  Belos::ReturnType ret = run_belos(*impl_->solver, res.message);
+  int iterations = 0;
+  Belos::ReturnType ret = run_solver(iterations, res.achieved_tolerance, res.message);
   res.converged = ret == Belos::Converged;
-  res.iterations = impl_->solver->getNumIters();
-  res.achieved_tolerance = impl_->solver->achievedTol();
+  res.iterations = iterations;
   res.solve_seconds = timer.seconds();
   if (can_keep) {
     ++impl_->kept_uses;
@@ -406,13 +501,11 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
       problem->setProblem();
       res.preconditioner_seconds += again.seconds();
       again.reset();
-      impl_->solver->setProblem(problem);
       res.message.clear();
-      ret = run_belos(*impl_->solver, res.message);
+      ret = run_solver(iterations, res.achieved_tolerance, res.message);
       res.converged = ret == Belos::Converged;
-      res.iterations += impl_->solver->getNumIters();
-      impl_->kept_iterations = impl_->solver->getNumIters();
-      res.achieved_tolerance = impl_->solver->achievedTol();
+      res.iterations += iterations;
+      impl_->kept_iterations = iterations;
       res.solve_seconds += again.seconds();
     }
   }
@@ -422,6 +515,29 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
   res.relative_residual = bb > 0.0 ? std::sqrt(rr / bb) : std::sqrt(rr);
   Kokkos::deep_copy(x, Kokkos::subview(X->getLocalViewDevice(Tpetra::Access::ReadOnly), Kokkos::ALL(), 0));
   return res;
+}
+
+/// Belos on the structure's problem as set: CG's kept iteration where the solver is CG, else the solver manager;
+/// an exception (e.g. CG's breakdown on an indefinite preconditioned operator) becomes `message` and an
+/// unconverged return.
+Belos::ReturnType LinearSolver::run_solver(int& iterations, double& achieved, std::string& message) {
+  Impl::Structure& st = impl_->structure;
+  if (st.cg.is_null()) {
+    impl_->solver->setProblem(st.problem);
+    const Belos::ReturnType ret = run_belos(*impl_->solver, message);
+    iterations = impl_->solver->getNumIters();
+    achieved = impl_->solver->achievedTol();
+    return ret;
+  }
+  try {
+    return st.cg->solve(iterations, achieved);
+  } catch (const std::exception& e) {
+    iterations = st.cg->iterations();
+    const std::string what = e.what();
+    const size_t cut = what.find_last_not_of(" \n");
+    message = "Belos threw: " + what.substr(0, cut == std::string::npos ? what.size() : cut + 1);
+    return Belos::Unconverged;
+  }
 }
 
 /// Whether the last solve's structure serves this matrix (on every rank: the matrix and its Import are
@@ -454,7 +570,10 @@ void LinearSolver::build_structure(const DeviceCsr& A) {
   st.product = rcp(new CrsOperator(st.matrix));
   st.B = rcp(new Vector(st.matrix->getRowMap(), false));
   st.X = rcp(new Vector(st.matrix->getRowMap(), false));
-  st.problem = rcp(new Belos::LinearProblem<Scalar, MultiVector, Operator>(st.product, st.X, st.B));
+  st.problem = rcp(new Problem(st.product, st.X, st.B));
+  if (KeptConjugateGradient::serves(*impl_->solver))
+    st.cg = rcp(new KeptConjugateGradient(
+        st.problem, dynamic_cast<Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>&>(*impl_->solver)));
   impl_->structure = st;
 }
 

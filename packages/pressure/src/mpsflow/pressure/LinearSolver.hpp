@@ -9,6 +9,7 @@
 /// (MueLu::CreateTpetraPreconditioner), and solves from the initial guess in x (warm start). With
 /// "Preconditioner Reuse" K > 1 a preconditioner built on a copy of one solve's matrix serves the next K - 1
 /// solves through the global ids of their rows (doc/performance.md, "A hierarchy that serves several steps").
+#include <BelosTypes.hpp>
 #include <Teuchos_Comm.hpp>
 #include <Teuchos_ParameterList.hpp>
 #include <Teuchos_RCP.hpp>
@@ -59,6 +60,7 @@ class LinearSolver {
   void check_settings();
   bool structure_unchanged(const DeviceCsr& A) const;
   void build_structure(const DeviceCsr& A);
+  Belos::ReturnType run_solver(int& iterations, double& achieved, std::string& message);
   Teuchos::RCP<Operator> build_preconditioner(const Teuchos::RCP<CrsMatrix>& matrix) const;
   Teuchos::RCP<Operator> remapped_preconditioner(const Teuchos::RCP<CrsMatrix>& matrix,
                                                  const View<long long*>& row_ids) const;
