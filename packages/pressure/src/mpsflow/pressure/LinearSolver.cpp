@@ -55,9 +55,10 @@ class Problem : public Belos::LinearProblem<Scalar, MultiVector, Operator> {
 /// allocates its four work vectors, at every solve; this one allocates them once per structure.
 class KeptConjugateGradient {
  public:
-  KeptConjugateGradient(const RCP<Problem>& problem, Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>& manager)
+  /// `p`: the manager's parameters (parameters(manager)).
+  KeptConjugateGradient(const RCP<Problem>& problem, Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>& manager,
+                        const RCP<const ParameterList>& p)
       : problem_(problem) {
-    const RCP<const ParameterList> p = parameters(manager);
     conv_ = manager.getResidualStatusTest();  // tolerance, scaling and quorum as the manager set them
     max_iters_ = rcp(new Belos::StatusTestMaxIters<Scalar, MultiVector, Operator>(p->get<int>("Maximum Iterations")));
     using Combo = Belos::StatusTestCombo<Scalar, MultiVector, Operator>;
@@ -81,9 +82,9 @@ class KeptConjugateGradient {
   }
 
   /// Whether the manager's solve is this one's: PseudoBlockCGSolMgr (Belos's "CG"), no condition estimate.
-  static bool serves(const Belos::SolverManager<Scalar, MultiVector, Operator>& manager) {
-    const auto* cg = dynamic_cast<const Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>*>(&manager);
-    return cg && !parameters(manager)->get<bool>("Estimate Condition Number");
+  static bool serves(const Belos::SolverManager<Scalar, MultiVector, Operator>& manager, const ParameterList& p) {
+    return dynamic_cast<const Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>*>(&manager) &&
+           !p.get<bool>("Estimate Condition Number");
   }
 
   /// The solve of the problem as set (LinearProblem::setProblem): throws where CG breaks down, as Belos does.
@@ -149,6 +150,8 @@ struct LinearSolver::Impl {
     RCP<KeptConjugateGradient> cg;  ///< CG's iteration on problem, where the solver is CG (KeptConjugateGradient)
     RCP<Ifpack2::Preconditioner<Scalar, LocalOrdinal, GlobalOrdinal, Node>> ifpack;  ///< initialized on matrix
   } structure;
+  RCP<const ParameterList> cg_parameters;  ///< the solver manager's, its defaults filled in
+  const void* cg_parameters_of = nullptr;  ///< the manager they are of
 };
 
 namespace {
@@ -571,9 +574,14 @@ void LinearSolver::build_structure(const DeviceCsr& A) {
   st.B = rcp(new Vector(st.matrix->getRowMap(), false));
   st.X = rcp(new Vector(st.matrix->getRowMap(), false));
   st.problem = rcp(new Problem(st.product, st.X, st.B));
-  if (KeptConjugateGradient::serves(*impl_->solver))
+  if (impl_->cg_parameters_of != impl_->solver.get()) {  // once per solver manager: a list's copy is ~50 us
+    impl_->cg_parameters = KeptConjugateGradient::parameters(*impl_->solver);
+    impl_->cg_parameters_of = impl_->solver.get();
+  }
+  if (KeptConjugateGradient::serves(*impl_->solver, *impl_->cg_parameters))
     st.cg = rcp(new KeptConjugateGradient(
-        st.problem, dynamic_cast<Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>&>(*impl_->solver)));
+        st.problem, dynamic_cast<Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>&>(*impl_->solver),
+        impl_->cg_parameters));
   impl_->structure = st;
 }
 

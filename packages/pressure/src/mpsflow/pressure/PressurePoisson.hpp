@@ -11,6 +11,7 @@
 #include <map>
 #include <vector>
 #include <stdexcept>
+#include <type_traits>
 
 #include "mpsflow/core/LinearAlgebraTypes.hpp"
 #include "mpsflow/core/ParticleSet.hpp"
@@ -379,14 +380,16 @@ class PressurePoisson {
     const OffsetCoupling<D> oc = coupled ? *coupling : OffsetCoupling<D>{};
     const auto x = ps.x;
     const auto kind = ps.kind;
-    int differ = 0;  // rows whose pattern differs from the last system's (where compared)
-    Kokkos::parallel_reduce("mpsflow::PPE::fill", RangePolicy(0, num_rows), KOKKOS_LAMBDA(const int r, int& d) {
+    // One row's fill, in two versions: with `compared` (std::true_type) it first keeps the last system's columns
+    // of the row (the same row offsets: pattern_comparable) and returns whether the row it writes, sorted,
+    // differs from them (a row longer than kComparedRow counts as changed); without, it is the plain fill (the
+    // stack array and the comparison cost the fill 20 % where nothing can be kept: measured, doc/performance.md).
+    auto fill_row = [=] KOKKOS_FUNCTION(const int r, auto compared) -> int {
+      constexpr bool Compare = decltype(compared)::value;
       const int i = particle_of(r);
-      // The last system's columns of this row (the same row offsets: pattern_comparable), to compare with
-      // what is written below, sorted: a row longer than kComparedRow counts as changed.
-      LocalOrdinal last_row[kComparedRow];
+      LocalOrdinal last_row[Compare ? kComparedRow : 1];
       const size_t length = row_ptr(r + 1) - row_ptr(r);
-      const bool check = compare && length <= size_t(kComparedRow);
+      const bool check = Compare && length <= size_t(kComparedRow);
       if (check)
         for (size_t s = 0; s < length; ++s) last_row[s] = col(row_ptr(r) + s);
       size_t pos = row_ptr(r);
@@ -462,12 +465,18 @@ class PressurePoisson {
       if (couple) b(r) += coupled_known;
       x0(r) = p(i);
       touches(r) = touch;
-      if (compare) {
-        bool same = check;
+      bool same = check;
+      if (Compare)
         for (size_t s = 0; same && s < length; ++s) same = col(row_ptr(r) + s) == last_row[s];
-        if (!same) ++d;
-      }
-    }, differ);
+      return Compare && !same ? 1 : 0;
+    };
+    int differ = 0;  // rows whose pattern differs from the last system's (where compared)
+    if (compare)
+      Kokkos::parallel_reduce("mpsflow::PPE::fill_compared", RangePolicy(0, num_rows),
+                              KOKKOS_LAMBDA(const int r, int& d) { d += fill_row(r, std::true_type()); }, differ);
+    else
+      Kokkos::parallel_for("mpsflow::PPE::fill", RangePolicy(0, num_rows),
+                           KOKKOS_LAMBDA(const int r) { fill_row(r, std::false_type()); });
     sys.A.row_ptr = row_ptr;
     sys.A.col_ind = col;
     sys.A.values = val;
