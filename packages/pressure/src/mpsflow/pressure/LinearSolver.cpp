@@ -32,9 +32,9 @@ using Teuchos::rcp;
 namespace {
 /// Belos's linear problem whose "current" system, for one right-hand side, is X and B themselves: Belos's
 /// takes a view of each (two MultiVectors, each a DualView allocation) at every solve.
-class Problem : public Belos::LinearProblem<Scalar, MultiVector, Operator> {
+class OneVectorProblem : public Belos::LinearProblem<Scalar, MultiVector, Operator> {
  public:
-  Problem(const RCP<const Operator>& A, const RCP<MultiVector>& X, const RCP<const MultiVector>& B)
+  OneVectorProblem(const RCP<const Operator>& A, const RCP<MultiVector>& X, const RCP<const MultiVector>& B)
       : Belos::LinearProblem<Scalar, MultiVector, Operator>(A, X, B) {}
   void setLSIndex(const std::vector<int>& index) override {
     if (index.size() != 1 || index[0] != 0 || X_->getNumVectors() != 1 || B_->getNumVectors() != 1) {
@@ -56,7 +56,7 @@ class Problem : public Belos::LinearProblem<Scalar, MultiVector, Operator> {
 class KeptConjugateGradient {
  public:
   /// `p`: the manager's parameters (parameters(manager)).
-  KeptConjugateGradient(const RCP<Problem>& problem, Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>& manager,
+  KeptConjugateGradient(const RCP<OneVectorProblem>& problem, Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>& manager,
                         const RCP<const ParameterList>& p)
       : problem_(problem) {
     conv_ = manager.getResidualStatusTest();  // tolerance, scaling and quorum as the manager set them
@@ -108,7 +108,7 @@ class KeptConjugateGradient {
   }
 
  private:
-  RCP<Problem> problem_;
+  RCP<OneVectorProblem> problem_;
   std::vector<int> index_{0};
   RCP<Belos::StatusTestGenResNorm<Scalar, MultiVector, Operator>> conv_;
   RCP<Belos::StatusTestMaxIters<Scalar, MultiVector, Operator>> max_iters_;
@@ -146,7 +146,7 @@ struct LinearSolver::Impl {
     RCP<CrsMatrix> matrix;  ///< over those buffers: the values refilled in place are its values
     RCP<CrsOperator> product;
     RCP<Vector> B, X;
-    RCP<Problem> problem;
+    RCP<OneVectorProblem> problem;
     RCP<KeptConjugateGradient> cg;  ///< CG's iteration on problem, where the solver is CG (KeptConjugateGradient)
     RCP<Ifpack2::Preconditioner<Scalar, LocalOrdinal, GlobalOrdinal, Node>> ifpack;  ///< initialized on matrix
   } structure;
@@ -413,7 +413,9 @@ void LinearSolver::check_settings() {
     problem = e.what();
   }
   impl_->solver = run_solver;
-  impl_->structure = Impl::Structure();  // built on the check's system
+  impl_->structure = Impl::Structure();  // built on the check's system and solver manager
+  impl_->cg_parameters = Teuchos::null;
+  impl_->cg_parameters_of = nullptr;
   if (!problem.empty())
     throw std::invalid_argument("Linear Solver: Belos or Ifpack2 refuse these settings (\"" + impl_->solver_name +
                                 "\" + \"" + impl_->preconditioner_name + "\"): " + first_lines(problem));
@@ -573,15 +575,20 @@ void LinearSolver::build_structure(const DeviceCsr& A) {
   st.product = rcp(new CrsOperator(st.matrix));
   st.B = rcp(new Vector(st.matrix->getRowMap(), false));
   st.X = rcp(new Vector(st.matrix->getRowMap(), false));
-  st.problem = rcp(new Problem(st.product, st.X, st.B));
+  st.problem = rcp(new OneVectorProblem(st.product, st.X, st.B));
   if (impl_->cg_parameters_of != impl_->solver.get()) {  // once per solver manager: a list's copy is ~50 us
     impl_->cg_parameters = KeptConjugateGradient::parameters(*impl_->solver);
     impl_->cg_parameters_of = impl_->solver.get();
   }
-  if (KeptConjugateGradient::serves(*impl_->solver, *impl_->cg_parameters))
-    st.cg = rcp(new KeptConjugateGradient(
-        st.problem, dynamic_cast<Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>&>(*impl_->solver),
-        impl_->cg_parameters));
+  if (KeptConjugateGradient::serves(*impl_->solver, *impl_->cg_parameters)) {
+    try {
+      st.cg = rcp(new KeptConjugateGradient(
+          st.problem, dynamic_cast<Belos::PseudoBlockCGSolMgr<Scalar, MultiVector, Operator>&>(*impl_->solver),
+          impl_->cg_parameters));
+    } catch (const Teuchos::Exceptions::InvalidParameter&) {
+      st.cg = Teuchos::null;  // e.g. Verbosity given as Belos::MsgType, not int: the solver manager solves
+    }
+  }
   impl_->structure = st;
 }
 
