@@ -5,12 +5,12 @@
 # and the share of steps that kept the structure. Cases: the 3D tank at rest at d0 = 5 mm (dt 0.5 ms), whose
 # pattern stays, with each preset, and SPHERIC Test 2 at d0 = 0.02 m (the case's scheme and solver: CG + Jacobi,
 # tolerance 1e-6), whose pattern changes at nearly every step.
-#   bash scripts/keep_structure_cost.sh [REPEAT] [STEPS] [PRESETS...]   (default 3 60 cg-jacobi cg-chebyshev cg-riluk-kk cg-muelu)
+#   bash scripts/keep_structure_cost.sh [REPEAT] [STEPS] [PRESETS...]   (default 3 60 cg-jacobi cg-chebyshev cg-riluk-kk cg-muelu cg-muelu-rp)
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$here"
 REPEAT="${1:-3}"; STEPS="${2:-60}"; shift 2 || true
-PRESETS=("$@"); [ ${#PRESETS[@]} -eq 0 ] && PRESETS=(cg-jacobi cg-chebyshev cg-riluk-kk cg-muelu)
+PRESETS=("$@"); [ ${#PRESETS[@]} -eq 0 ] && PRESETS=(cg-jacobi cg-chebyshev cg-riluk-kk cg-muelu cg-muelu-rp)
 MPSFLOW="${MPSFLOW:-$here/build/apps/mpsflow}"
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}" OMP_PROC_BIND=spread OMP_PLACES=threads
 out=out/keep-structure-cost

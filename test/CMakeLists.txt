@@ -506,7 +506,16 @@ add_test(NAME keep_structure_dam_break COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_
          $<TARGET_FILE:mpsflow> out/keep_structure_dam_break --min-kept 0 -- ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml
          --overlay ${CMAKE_SOURCE_DIR}/input/dambreak/coarse.xml --set "Time/End Time=0.3" --set "Output/Snapshot Interval=0"
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-set_tests_properties(keep_structure_tank_2d keep_structure_tank_3d keep_structure_dam_break PROPERTIES
+# MueLu with "reuse: type" = RP on a kept structure (input/solvers/cg-muelu-rp.xml: its R and P kept, the coarse
+# operators recomputed): the set-up
+# 57 -> 12 ms a step on the 3D tank at rest at d0 = 5 mm (doc/performance.md); not the same to the bit as a new
+# hierarchy every step, so the probes within 1e-5 of their scale (the PPE tolerance's reach, as across ranks).
+add_test(NAME keep_structure_muelu_reuse COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_keep_structure.py
+         $<TARGET_FILE:mpsflow> out/keep_structure_muelu_reuse --min-kept 0.9 --min-reused 0.9 --probe-tol 1e-5 --iteration-slack 2 --
+         ${tank3} --set Scene/Gravity/Type=constant --solver ${CMAKE_SOURCE_DIR}/input/solvers/cg-muelu-rp.xml
+         --set "Time/End Time=0.3"
+         --set "Output/Snapshot Interval=0" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(keep_structure_tank_2d keep_structure_tank_3d keep_structure_dam_break keep_structure_muelu_reuse PROPERTIES
   LABELS verification ENVIRONMENT "${MPSFLOW_TEST_ENV}" PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
 add_test(NAME mpi_keep_structure_tank_3d COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_keep_structure.py
          $<TARGET_FILE:mpsflow> out/mpi_keep_structure_tank_3d --min-kept 0.9

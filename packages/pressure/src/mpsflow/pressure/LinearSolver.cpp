@@ -149,7 +149,9 @@ struct LinearSolver::Impl {
     RCP<OneVectorProblem> problem;
     RCP<KeptConjugateGradient> cg;  ///< CG's iteration on problem, where the solver is CG (KeptConjugateGradient)
     RCP<Ifpack2::Preconditioner<Scalar, LocalOrdinal, GlobalOrdinal, Node>> ifpack;  ///< initialized on matrix
+    RCP<MueLu::TpetraOperator<Scalar, LocalOrdinal, GlobalOrdinal, Node>> muelu;  ///< built on matrix (muelu_reuse)
   } structure;
+  bool muelu_reuse = false;  ///< MueLu with a "reuse: type" other than none: its hierarchy updated on a kept graph
   RCP<const ParameterList> cg_parameters;  ///< the solver manager's, its defaults filled in
   const void* cg_parameters_of = nullptr;  ///< the manager they are of
 };
@@ -319,6 +321,8 @@ LinearSolver::LinearSolver(RCP<const Teuchos::Comm<int>> comm, ParameterList& li
   // MueLu prints its hierarchy at every set-up unless told otherwise: once a step would bury the run's log.
   if (impl_->preconditioner_name == kMueLu) pp.get("verbosity", std::string("none"));
   impl_->preconditioner_params = rcp(new ParameterList(pp));
+  impl_->muelu_reuse = impl_->preconditioner_name == kMueLu && pp.isParameter("reuse: type") &&
+                       pp.get<std::string>("reuse: type") != "none";
 
   Belos::SolverFactory<Scalar, MultiVector, Operator> factory;
   if (!factory.isSupported(impl_->solver_name)) {
@@ -467,10 +471,17 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
   } else if (res.structure_kept && !st.ifpack.is_null()) {
     st.ifpack->compute();  // the graph is the one it was initialized on: the new values only
     prec = st.ifpack;
+  } else if (res.structure_kept && !st.muelu.is_null()) {
+    MueLu::ReuseTpetraPreconditioner(matrix, *st.muelu);  // what its list's "reuse: type" keeps, on the same graph
+    prec = st.muelu;
+    res.preconditioner_reused = true;  // part of it (RP: R and P) built at an earlier solve
   } else if (impl_->preconditioner_name != "none") {
     prec = build_preconditioner(matrix);
-    if (impl_->keep_structure)
+    if (impl_->keep_structure) {
       st.ifpack = Teuchos::rcp_dynamic_cast<Ifpack2::Preconditioner<Scalar, LocalOrdinal, GlobalOrdinal, Node>>(prec);
+      if (impl_->muelu_reuse)
+        st.muelu = Teuchos::rcp_dynamic_cast<MueLu::TpetraOperator<Scalar, LocalOrdinal, GlobalOrdinal, Node>>(prec);
+    }
   }
   auto set_prec = [&](const RCP<Operator>& p) {
     if (p.is_null()) return;
@@ -482,7 +493,7 @@ LinearSolver::Result LinearSolver::solve(const DeviceCsr& A, const View<double*>
   set_prec(prec);
   problem->setProblem();
   res.preconditioner_seconds = timer.seconds();
-  res.preconditioner_reused = reuse;
+  res.preconditioner_reused = res.preconditioner_reused || reuse;
 
   timer.reset();
   int iterations = 0;

@@ -29,7 +29,7 @@ class LinearSolver {
     double matrix_seconds = 0.0;      ///< Tpetra matrix construction
     double preconditioner_seconds = 0.0;
     double solve_seconds = 0.0;
-    bool preconditioner_reused = false;  ///< this solve used a preconditioner built at an earlier one
+    bool preconditioner_reused = false;  ///< this solve used a preconditioner built (MueLu: in part) at an earlier one
     bool structure_kept = false;  ///< the last solve's matrix, vectors and preconditioner graph served (Keep Structure)
     std::string message;  ///< why the solve failed, when Belos said more than "not converged"
   };
