@@ -3,10 +3,12 @@
 /// \brief Solves A x = b for a local CSR matrix with Belos and an Ifpack2 or MueLu preconditioner, both named
 /// and tuned in a Teuchos ParameterList ("Linear Solver" sublist or a separate solver XML).
 ///
-/// Lifecycle: the Belos solver is created once from Belos::SolverFactory; each solve wraps the device CSR
-/// in a fill-complete Tpetra::CrsMatrix, creates the preconditioner from Ifpack2::Factory for the new
-/// graph (initialize) and values (compute) or MueLu's hierarchy for the new matrix
-/// (MueLu::CreateTpetraPreconditioner), and solves from the initial guess in x (warm start). With
+/// Lifecycle: the Belos solver is created once from Belos::SolverFactory; a solve on a new sparsity pattern wraps
+/// the device CSR in a fill-complete Tpetra::CrsMatrix, creates the preconditioner from Ifpack2::Factory for the
+/// graph (initialize) and values (compute) or MueLu's hierarchy for the matrix (MueLu::CreateTpetraPreconditioner),
+/// and solves from the initial guess in x (warm start). While the pattern stays the same (DeviceCsr::pattern,
+/// "Keep Structure") the matrix, vectors, linear problem, Ifpack2's initialize() and, for CG, Belos's iteration
+/// serve again: only compute() (or MueLu's update, where its list names a "reuse: type") and the solve run. With
 /// "Preconditioner Reuse" K > 1 a preconditioner built on a copy of one solve's matrix serves the next K - 1
 /// solves through the global ids of their rows (doc/performance.md, "A hierarchy that serves several steps").
 #include <BelosTypes.hpp>
