@@ -6,7 +6,13 @@
 /// shifts the solution by exactly c (A's rows sum to their Dirichlet coefficients), and scatter writes c there.
 /// CG's product (CrsOperator) is Tpetra's apply to a few ulps of each row's scale (CrsOperatorCheck.hpp).
 /// The system's cluster search against a serial flood on a percolating 48^3 lattice with ghost columns.
+/// The pattern's stamp and the kept structure; LinearSolver's kept CG against Belos's own solver manager.
 /// Catches: asymmetric assembly, Dirichlet values lost from b or from the scattered pressure, Dirichlet neighbours lost from the diagonal, a singular PPE left in.
+#include <BelosLinearProblem.hpp>
+#include <BelosSolverFactory.hpp>
+#include <BelosSolverFactory_Tpetra.hpp>
+#include <BelosTpetraAdapter.hpp>
+#include <Ifpack2_Factory.hpp>
 #include <Teuchos_DefaultComm.hpp>
 #include <algorithm>
 #include <cstring>
@@ -857,6 +863,70 @@ void kept_structure() {
   test::check(loose.A.pattern == -1, what + ": a system assembled without a workspace is not stamped");
 }
 
+/// LinearSolver's CG (KeptConjugateGradient: Belos's CGIter, run with a kept iteration) against Belos's own
+/// PseudoBlockCGSolMgr on the same system, operator (CrsOperator) and preconditioner (Ifpack2's Jacobi): the same
+/// iterations, the same achieved tolerance and the same solution, to the bit, converged and stopped at the
+/// iteration limit alike, on a fresh structure and on a kept one.
+template <int D>
+void kept_cg_is_belos_cg() {
+  const std::string what = std::to_string(D) + "D open tank, CG";
+  const SceneDescription s = small_tank<D>(false);
+  ClassifiedScene<D> scene(s, false, LaplacianModel::HL);
+  View<double*> rhs("rhs", scene.ps.size());
+  Kokkos::deep_copy(rhs, 1.0);
+  PressureWorkspace ws;
+  PressureSystem sys = PressurePoisson<D>::assemble(scene.ps, scene.nl, scene.ops.laplacian_coefficient(), scene.role,
+                                                    rhs, {}, 0, {}, &ws);
+  const auto comm = Teuchos::DefaultComm<int>::getComm();
+  for (const int limit : {3, 2000}) {
+    Teuchos::ParameterList list = cg_jacobi(1e-10);
+    list.sublist("Solver Parameters").set("Maximum Iterations", limit);
+    LinearSolver solver(comm, list);
+    // Belos's own: its solver manager on the same operator and preconditioner.
+    const auto matrix = tpetra_matrix(comm, sys.A);
+    const auto product = Teuchos::rcp(new CrsOperator(matrix));
+    Ifpack2::Factory factory;
+    auto prec = factory.create<RowMatrix>("RELAXATION", matrix);
+    Teuchos::ParameterList jacobi;
+    jacobi.set("relaxation: type", "Jacobi");
+    prec->setParameters(jacobi);
+    prec->initialize();
+    prec->compute();
+    auto B = Teuchos::rcp(new Vector(matrix->getRowMap(), false));
+    auto X = Teuchos::rcp(new Vector(matrix->getRowMap(), false));
+    for (int pass = 0; pass < 2; ++pass) {  // the second solve on the kept structure
+      View<double*> x("x", sys.x.extent(0));
+      Kokkos::deep_copy(x, 0.0);
+      const auto ours = solver.solve(sys.A, sys.b, x);
+      Kokkos::deep_copy(Kokkos::subview(B->getLocalViewDevice(Tpetra::Access::OverwriteAll), Kokkos::ALL(), 0), sys.b);
+      X->putScalar(0.0);
+      auto problem = Teuchos::rcp(new Belos::LinearProblem<Scalar, MultiVector, Operator>(product, X, B));
+      problem->setLeftPrec(prec);
+      problem->setProblem();
+      auto params = Teuchos::rcp(new Teuchos::ParameterList);
+      params->set("Convergence Tolerance", 1e-10);
+      params->set("Maximum Iterations", limit);
+      params->set("Implicit Residual Scaling", std::string("Norm of RHS"));
+      auto manager = Belos::SolverFactory<Scalar, MultiVector, Operator>().create("CG", params);
+      manager->setProblem(problem);
+      const bool converged = manager->solve() == Belos::Converged;
+      auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), x);
+      auto hX = Kokkos::subview(X->getLocalViewHost(Tpetra::Access::ReadOnly), Kokkos::ALL(), 0);
+      bool same = hx.extent(0) == hX.extent(0);
+      for (size_t r = 0; same && r < hx.extent(0); ++r) same = hx(r) == hX(r);
+      std::ostringstream os;
+      os << what << ", limit " << limit << (pass ? ", the structure kept" : ", a new structure") << ": "
+         << ours.iterations << " iterations (Belos's " << manager->getNumIters() << "), achieved "
+         << ours.achieved_tolerance << " (" << manager->achievedTol() << "), converged " << ours.converged
+         << " (" << converged << "), the solution the same to the bit";
+      test::check(same && ours.iterations == manager->getNumIters() && ours.converged == converged &&
+                      ours.achieved_tolerance == manager->achievedTol() && ours.structure_kept == (pass == 1) &&
+                      converged == (limit > 3),
+                  os.str());
+    }
+  }
+}
+
 int main(int argc, char** argv) {
   test::Session session(argc, argv);
   for (bool walls : {true, false})
@@ -885,5 +955,7 @@ int main(int argc, char** argv) {
   rows_in_column_order<3>();
   kept_structure<2>();
   kept_structure<3>();
+  kept_cg_is_belos_cg<2>();
+  kept_cg_is_belos_cg<3>();
   return session.result();
 }
