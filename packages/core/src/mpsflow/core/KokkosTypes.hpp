@@ -54,6 +54,9 @@ class Scratch {
     else
       return Kokkos::subview(buffer_, std::make_pair(size_t(0), n), Kokkos::ALL);
   }
+  /// The buffer's first entry (what every view from `get` starts at), null before the first `get`.
+  const void* data() const { return buffer_.data(); }
+
   template <class V>
   view_type filled(size_t n, const V& value) {
     view_type v = get(n);

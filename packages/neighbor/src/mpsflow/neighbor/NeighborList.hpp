@@ -77,13 +77,18 @@ class NeighborSearch {
 
   /// Sort the particle set by cell (stable: equal cells keep their current order), so that neighbours
   /// sit close in memory. All views of the set are permuted; ids travel with their particles.
-  void sort_by_cell(ParticleSet<D>& ps, double radius) {
+  /// With `stores` (several ranks: the set lives in the decomposition's kept buffers, which its concatenations
+  /// reuse by turns) the reordered set goes into the store that does not hold it, instead of the spares.
+  void sort_by_cell(ParticleSet<D>& ps, double radius, ParticleStorePair<D>* stores = nullptr) {
     const Index n = ps.size();
     make_grid(ps, radius);
     compute_cells(ps);
     View<int*> perm = perm_.get(n);  // bucket fills every slot
     bucket(n, perm);
-    permute_into_spares(ps, perm);
+    if (stores)
+      permute_into_store(ps, perm, *stores);
+    else
+      permute_into_spares(ps, perm);
     compute_cells(ps);
     sorted_size_ = n;
     sorted_radius_ = radius;
@@ -463,13 +468,9 @@ class NeighborSearch {
                          });
   }
 
-  /// out(i) = view(perm(i)) into `spare` (reallocated when its size differs), then the two swap: the old
-  /// arrays are the next reordering's targets, so a reordering of the same size allocates nothing.
+  /// out(i) = view(perm(i)) for every row of out.
   template <class V, class P>
-  static void gather_into(V& view, const P& perm, V& spare) {
-    if (spare.extent(0) != perm.extent(0))  // every row written below
-      spare = V(Kokkos::view_alloc(Kokkos::WithoutInitializing, view.label()), perm.extent(0));
-    const V out = spare;
+  static void gather(const V& view, const P& perm, const V& out) {
     Kokkos::parallel_for("mpsflow::NeighborSearch::permute", RangePolicy(0, perm.extent(0)), KOKKOS_LAMBDA(const int i) {
       if constexpr (V::rank == 1) {
         out(i) = view(perm(i));
@@ -477,6 +478,15 @@ class NeighborSearch {
         for (size_t k = 0; k < view.extent(1); ++k) out(i, k) = view(perm(i), k);
       }
     });
+  }
+
+  /// out(i) = view(perm(i)) into `spare` (reallocated when its size differs), then the two swap: the old
+  /// arrays are the next reordering's targets, so a reordering of the same size allocates nothing.
+  template <class V, class P>
+  static void gather_into(V& view, const P& perm, V& spare) {
+    if (spare.extent(0) != perm.extent(0))  // every row written below
+      spare = V(Kokkos::view_alloc(Kokkos::WithoutInitializing, view.label()), perm.extent(0));
+    gather(view, perm, spare);
     std::swap(view, spare);
   }
 
@@ -491,6 +501,18 @@ class NeighborSearch {
   }
   template <class P>
   void permute_into_spares(ParticleSet<D>& ps, const P& perm) { permute_into(ps, perm, spare_); }
+
+  template <class P>
+  static void permute_into_store(ParticleSet<D>& ps, const P& perm, ParticleStorePair<D>& stores) {
+    ParticleSet<D> out = stores.get_avoiding(ps, ps, ps.num_owned, ps.num_ghost);
+    gather(ps.x, perm, out.x);
+    gather(ps.u, perm, out.u);
+    gather(ps.p, perm, out.p);
+    gather(ps.n, perm, out.n);
+    gather(ps.kind, perm, out.kind);
+    gather(ps.id, perm, out.id);
+    ps = out;
+  }
 
   /// The same into new arrays (remove(): rare, and its set shrinks).
   template <class P>

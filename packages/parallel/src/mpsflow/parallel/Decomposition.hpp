@@ -120,7 +120,7 @@ class Decomposition {
         leave.emplace_back(i, r);
     }
     const ExchangePlan pl = exchange_.plan(leave);
-    ParticleSet<D> arrived = exchange_.send(ps, pl);
+    ParticleSet<D> arrived = exchange_.send(ps, pl, &received_);
     ps = concatenate(ps, keep, arrived, Index(keep.size()) + arrived.size(), 0);
     ghost_plan_ = ExchangePlan{};
     return int(leave.size());
@@ -140,7 +140,7 @@ class Decomposition {
         if (r != rank() && regions_[r].distance2(xi) < h2) copies.emplace_back(i, r);
     }
     ghost_plan_ = exchange_.plan(copies);
-    ParticleSet<D> ghosts = exchange_.send(ps, ghost_plan_);
+    ParticleSet<D> ghosts = exchange_.send(ps, ghost_plan_, &received_);
     std::vector<int> all(ps.num_owned);
     for (Index i = 0; i < ps.num_owned; ++i) all[i] = i;
     ps = concatenate(ps, all, ghosts, ps.num_owned, ghosts.size());
@@ -252,12 +252,22 @@ class Decomposition {
 
   static void drop_ghosts(ParticleSet<D>& ps) { ps.num_ghost = 0; }
 
-  /// A new set: the `keep` particles of `a`, then all of `b`; `owned` of them owned, `ghost` ghosts.
-  static ParticleSet<D> concatenate(const ParticleSet<D>& a, const std::vector<int>& keep, const ParticleSet<D>& b,
-                                    Index owned, Index ghost) {
-    ParticleSet<D> out(owned, ghost);
+ public:
+  /// The kept buffers the run's set lives in on several ranks, for the cell sort to reorder into
+  /// (NeighborSearch::sort_by_cell): a set is always written into the store that does not hold its source.
+  ParticleStorePair<D>& stores() { return stores_; }
+
+ private:
+
+  /// A set of the `keep` particles of `a`, then all of `b`; `owned` of them owned, `ghost` ghosts. In the kept
+  /// buffers of the store pair (`stores()`, which the cell sort shares), in the one that holds neither `a` nor
+  /// `b` (`b`, the received set, has a store of its own), so that a distribution of about the last one's size
+  /// allocates nothing.
+  ParticleSet<D> concatenate(const ParticleSet<D>& a, const std::vector<int>& keep, const ParticleSet<D>& b,
+                             Index owned, Index ghost) {
+    ParticleSet<D> out = stores_.get_avoiding(a, b, owned, ghost);
     const Index nk = Index(keep.size());
-    View<int*> idx("mpsflow::Decomposition::keep", nk);
+    View<int*> idx = keep_.get(size_t(nk));
     auto hidx = Kokkos::create_mirror_view(idx);
     for (Index s = 0; s < nk; ++s) hidx(s) = keep[s];
     Kokkos::deep_copy(idx, hidx);
@@ -286,6 +296,9 @@ class Decomposition {
   }
 
   ParticleExchange exchange_;
+  ParticleStore<D> received_;     ///< the particles a send brings (migrants or ghosts)
+  ParticleStorePair<D> stores_;   ///< the run's set, by turns: concatenations' and the cell sort's results
+  Scratch<int*> keep_{"mpsflow::Decomposition::keep"};
   DecompositionSettings settings_;
   std::vector<Region<D>> regions_;
   ExchangePlan ghost_plan_;

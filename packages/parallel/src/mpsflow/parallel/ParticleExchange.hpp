@@ -68,9 +68,10 @@ class ParticleExchange {
   }
 
   /// Every field of the listed particles, packed as doubles (positions, velocities, pressure, number
-  /// density) and integers (kind, id). Returns the received particles in a set of their own.
+  /// density) and integers (kind, id). Returns the received particles in a set of their own: in `into`'s
+  /// buffers where given (valid until its next use), else in new views.
   template <int D>
-  ParticleSet<D> send(const ParticleSet<D>& ps, const ExchangePlan& pl) const {
+  ParticleSet<D> send(const ParticleSet<D>& ps, const ExchangePlan& pl, ParticleStore<D>* into = nullptr) const {
     constexpr int nd = 2 * D + 2;
     auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.x);
     auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ps.u);
@@ -98,7 +99,7 @@ class ParticleExchange {
     std::vector<long long> irecv(size_t(nr) * 2);
     alltoallv(dbuf.data(), drecv.data(), pl, nd, MPI_DOUBLE);
     alltoallv(ibuf.data(), irecv.data(), pl, 2, MPI_LONG_LONG);
-    ParticleSet<D> out(nr);
+    ParticleSet<D> out = into ? into->get(nr) : ParticleSet<D>(nr);
     auto ox = Kokkos::create_mirror_view(out.x);
     auto ou = Kokkos::create_mirror_view(out.u);
     auto op = Kokkos::create_mirror_view(out.p);

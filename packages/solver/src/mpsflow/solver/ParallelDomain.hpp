@@ -67,7 +67,7 @@ class ParallelDomain {
         ++repartitions_;
       }
     }
-    if (reorder) search.sort_by_cell(ps, radius);
+    if (reorder) search.sort_by_cell(ps, radius, dec_ ? &dec_->stores() : nullptr);
     if (dec_) dec_->build_ghosts(ps, radius);
     return reorder && !dec_;
   }
