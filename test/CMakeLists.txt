@@ -836,6 +836,16 @@ add_test(NAME kokkos_profiling_regions
          WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(kokkos_profiling_regions PROPERTIES LABELS unit ENVIRONMENT "${MPSFLOW_TEST_ENV}"
                      PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
+# The 3D tank at rest on 2 ranks, each rank's report: the distribution (migrants, ghosts, the cell sort) writes
+# into kept buffers (ParticleStore, ParticleStorePair) and the solve keeps its structure, so after 5 steps no
+# phase allocates, the solve included (before: 26 a distribution and 36 a step in the solve).
+add_test(NAME mpi_kokkos_profiling_regions_still_tank
+         COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_regions.py $<TARGET_FILE:mpsflow>
+                 $<TARGET_FILE:kokkos_region_counter> ${tank3} ${CMAKE_BINARY_DIR}/out/mpi_kokkos_regions --none-in-solve
+                 --mpiexec ${MPIEXEC_EXECUTABLE} --ranks 2 --set Scene/Gravity/Type=constant --set "Output/Snapshot Interval=0"
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(mpi_kokkos_profiling_regions_still_tank PROPERTIES LABELS "mpi;unit" ENVIRONMENT "${MPSFLOW_MPI_TEST_ENV}"
+                     PROCESSORS 2 PASS_REGULAR_EXPRESSION "PASS" FAIL_REGULAR_EXPRESSION "FAIL")
 add_test(NAME kokkos_profiling_regions_dam_break
          COMMAND ${MPSFLOW_PYTHON} ${CMAKE_SOURCE_DIR}/test/scripts/check_regions.py $<TARGET_FILE:mpsflow>
                  $<TARGET_FILE:kokkos_region_counter> ${CMAKE_SOURCE_DIR}/input/dambreak/spheric-test2.xml
