@@ -46,6 +46,18 @@ struct ParticleSet {
   }
 };
 
+/// f(a's view, b's view) for each per-particle field of two sets, in one order (x, u, p, n, kind, id): what
+/// copies or permutes a whole set names each field once.
+template <int D, class F>
+void for_each_field(ParticleSet<D>& a, ParticleSet<D>& b, F&& f) {
+  f(a.x, b.x);
+  f(a.u, b.u);
+  f(a.p, b.p);
+  f(a.n, b.n);
+  f(a.kind, b.kind);
+  f(a.id, b.id);
+}
+
 /// Kept buffers for particle sets that a step makes anew (on several ranks: the particles received, the set
 /// with its migrants or its ghosts appended): `get` returns a set whose views are the front of buffers that grow
 /// with 25 % headroom (Scratch), so a step of about the last step's size allocates nothing. A set from `get`

@@ -492,12 +492,7 @@ class NeighborSearch {
 
   template <class P>
   static void permute_into(ParticleSet<D>& ps, const P& perm, ParticleSet<D>& spare) {
-    gather_into(ps.x, perm, spare.x);
-    gather_into(ps.u, perm, spare.u);
-    gather_into(ps.p, perm, spare.p);
-    gather_into(ps.n, perm, spare.n);
-    gather_into(ps.kind, perm, spare.kind);
-    gather_into(ps.id, perm, spare.id);
+    for_each_field(ps, spare, [&](auto& view, auto& spare_view) { gather_into(view, perm, spare_view); });
   }
   template <class P>
   void permute_into_spares(ParticleSet<D>& ps, const P& perm) { permute_into(ps, perm, spare_); }
@@ -505,12 +500,7 @@ class NeighborSearch {
   template <class P>
   static void permute_into_store(ParticleSet<D>& ps, const P& perm, ParticleStorePair<D>& stores) {
     ParticleSet<D> out = stores.get_avoiding(ps, ps, ps.num_owned, ps.num_ghost);
-    gather(ps.x, perm, out.x);
-    gather(ps.u, perm, out.u);
-    gather(ps.p, perm, out.p);
-    gather(ps.n, perm, out.n);
-    gather(ps.kind, perm, out.kind);
-    gather(ps.id, perm, out.id);
+    for_each_field(ps, out, [&](auto& view, auto& out_view) { gather(view, perm, out_view); });
     ps = out;
   }
 

@@ -59,6 +59,10 @@ struct Region {
 template <int D>
 class Decomposition {
  public:
+  /// The kept buffers the run's set lives in on several ranks, for the cell sort to reorder into
+  /// (NeighborSearch::sort_by_cell): a set is always written into the store that does not hold its source.
+  ParticleStorePair<D>& stores() { return stores_; }
+
   Decomposition(Teuchos::RCP<const Teuchos::Comm<int>> comm, DecompositionSettings settings = {})
       : exchange_(std::move(comm)), settings_(settings) {
     // Before the first partition one rank owns all of space (and ghosts nothing).
@@ -251,13 +255,6 @@ class Decomposition {
   }
 
   static void drop_ghosts(ParticleSet<D>& ps) { ps.num_ghost = 0; }
-
- public:
-  /// The kept buffers the run's set lives in on several ranks, for the cell sort to reorder into
-  /// (NeighborSearch::sort_by_cell): a set is always written into the store that does not hold its source.
-  ParticleStorePair<D>& stores() { return stores_; }
-
- private:
 
   /// A set of the `keep` particles of `a`, then all of `b`; `owned` of them owned, `ghost` ghosts. In the kept
   /// buffers of the store pair (`stores()`, which the cell sort shares), in the one that holds neither `a` nor
